@@ -1,0 +1,47 @@
+# cograsp: the two quick-start commands are `make demo` and `make test`.
+# Both create .venv on first use and install the Debian packages offscreen rendering needs.
+
+PY      ?= python3
+VENV    := .venv
+BIN     := $(VENV)/bin
+OUT     ?= out
+GL_DEBS := libegl1 libegl-mesa0 libgl1-mesa-dri libosmesa6
+export MUJOCO_GL ?= egl
+
+.PHONY: venv sysdeps demo test lint bench reproduce-quick clean
+
+$(BIN)/cograsp: pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e ".[dev]"
+	@touch $@
+
+venv: $(BIN)/cograsp
+
+# Offscreen GL for MuJoCo's renderer: EGL (default) or OSMesa (fallback).
+sysdeps:
+	@missing=""; for p in $(GL_DEBS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = 0 ]; then \
+	    echo "installing offscreen GL:$$missing"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; \
+	  else echo "warning: missing Debian packages:$$missing (run as root or: sudo apt-get install$$missing)"; fi; \
+	fi
+
+demo: venv sysdeps
+	$(BIN)/cograsp demo --out $(OUT)/demo
+
+test: venv sysdeps
+	$(BIN)/python -m pytest
+
+lint: venv
+	$(BIN)/ruff check src tests
+
+bench: venv sysdeps
+	$(BIN)/cograsp bench --out $(OUT)/bench.json
+
+reproduce-quick: venv sysdeps
+	$(BIN)/cograsp reproduce --all --quick --out $(OUT)/reproduce
+
+clean:
+	rm -rf $(OUT) .pytest_cache
