@@ -6,6 +6,9 @@ assistance for unknown objects.
 """
 
 from cograsp.errors import CograspError
+from cograsp.sim.render import select_gl_backend as _select_gl_backend
+
+_select_gl_backend()  # before anything imports mujoco: it picks its GL platform on import
 
 __all__ = ["CograspError", "__version__"]
 __version__ = "0.1.0"

@@ -1,0 +1,154 @@
+"""The one definition of grasp success, used by every experiment.
+
+After the hand closes, the arm lifts the object 10 cm and holds it 3 s. The grasp succeeds when
+the object rose at least 8 cm and is still in contact with the hand at the end. A failure says
+why:
+
+- ``missed``: the closed hand never held the object (no contact, object left on the table);
+- ``slipped``: the hand held it at first, but it fell or rose less than 8 cm;
+- ``collided``: before closing, the robot hit the table or pushed the object away;
+- ``knocked_over``: the object was tipped over before the hand closed;
+- ``unreachable``: no joint configuration reaches the grasp (reported by the planner).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cograsp.robot.cartesian import move_tool
+from cograsp.robot.interface import HandCommand
+from cograsp.robot.kinematics import Side, fk_chest
+from cograsp.sim.robot import SimRobot
+
+__all__ = [
+    "FAILURE_REASONS",
+    "GraspCriteria",
+    "GraspMonitor",
+    "GraspResult",
+    "close_and_lift",
+]
+
+FAILURE_REASONS = ("missed", "slipped", "collided", "knocked_over", "unreachable")
+
+
+@dataclass(frozen=True)
+class GraspCriteria:
+    """Numbers of the success definition (issue: foundation)."""
+
+    lift_m: float = 0.10  # lift the object 10 cm
+    hold_s: float = 3.0  # and hold 3 s
+    min_rise_m: float = 0.08  # success: rose at least 8 cm
+    close_s: float = 1.0  # time given to the fingers to close
+    table_force_n: float = 30.0  # robot-table contact above this before closing = collided
+    push_m: float = 0.05  # object displaced more than this before closing = collided
+    tipped_rad: float = float(np.deg2rad(45.0))  # object tilt beyond this = knocked over
+    lift_timeout_s: float = 6.0
+
+
+@dataclass(frozen=True)
+class GraspResult:
+    """Outcome of one grasp attempt."""
+
+    success: bool
+    failure_reason: str | None
+    rise_m: float
+    contact_at_end: bool
+    details: dict[str, float] = field(default_factory=dict)
+
+
+class GraspMonitor:
+    """Watches an approach for collisions and pushes; call :meth:`observe` every control tick."""
+
+    def __init__(self, robot: SimRobot, body_name: str, criteria: GraspCriteria | None = None) -> None:
+        self.robot = robot
+        self.world = robot.world
+        self.body = body_name
+        self.criteria = criteria or GraspCriteria()
+        self.start_pos, _ = self.world.object_pose(body_name)
+        self.max_table_force = 0.0
+        self.max_push = 0.0
+        self.max_tilt = 0.0
+
+    def observe(self) -> None:
+        w = self.world
+        self.max_table_force = max(self.max_table_force, w.robot_table_force())
+        pos, _ = w.object_pose(self.body)
+        self.max_push = max(self.max_push, float(np.linalg.norm((pos - self.start_pos)[:2])))
+        self.max_tilt = max(self.max_tilt, w.object_tilt(self.body))
+
+    def approach_failure(self) -> str | None:
+        """A failure reason established before closing, or None."""
+        c = self.criteria
+        if self.max_tilt > c.tipped_rad:
+            return "knocked_over"
+        if self.max_table_force > c.table_force_n or self.max_push > c.push_m:
+            return "collided"
+        return None
+
+
+def _run_observing(robot: SimRobot, seconds: float, monitor: GraspMonitor | None, every: int = 10) -> None:
+    n = max(1, int(round(seconds / robot.world.model.opt.timestep)))
+    for k in range(n):
+        robot.tick()
+        robot.world.step(1)
+        if monitor is not None and k % every == 0:
+            monitor.observe()
+
+
+def close_and_lift(
+    robot: SimRobot,
+    side: Side,
+    body_name: str,
+    monitor: GraspMonitor,
+    criteria: GraspCriteria | None = None,
+) -> GraspResult:
+    """Close the hand, lift the tool 10 cm, hold 3 s, and judge the grasp."""
+    c = criteria or monitor.criteria
+    w = robot.world
+    pre_failure = monitor.approach_failure()
+    robot.command_hand(side, HandCommand.CLOSE)
+    _run_observing(robot, c.close_s, None)
+    z0 = float(w.object_pose(body_name)[0][2])
+    z_table = float(monitor.start_pos[2])
+    held_at_close = w.hand_object_force(side, body_name) > 0.0
+    # Lift: the tool straight up by lift_m, orientation kept, torso where it is.
+    st = robot.state()
+    T_world_armbase = fk_chest(st.q_torso)
+    T_tool = w.tool_pose(side)
+    T_goal = T_tool.copy()
+    T_goal[2, 3] += c.lift_m
+    T_armbase_goal = np.linalg.solve(T_world_armbase, T_goal)
+    q_goal = move_tool(st.q_arm[side], T_armbase_goal, robot.limits, side)
+    robot.set_arm_target(side, q_goal)
+    t_end = w.time + c.lift_timeout_s
+    max_rise = 0.0
+    while w.time < t_end and not robot.arm_goal_reached(side, tol=np.deg2rad(2.0)):
+        _run_observing(robot, 0.1, None)
+        max_rise = max(max_rise, float(w.object_pose(body_name)[0][2]) - z_table)
+    _run_observing(robot, c.hold_s, None)
+    rise = float(w.object_pose(body_name)[0][2]) - z_table
+    contact = w.hand_object_force(side, body_name) > 0.0
+    success = rise >= c.min_rise_m and contact and pre_failure is None
+    reason: str | None = None
+    if not success:
+        if pre_failure is not None:
+            reason = pre_failure
+        elif not held_at_close and max_rise < 0.02:
+            reason = "missed"
+        else:
+            reason = "slipped"
+    return GraspResult(
+        success=success,
+        failure_reason=reason,
+        rise_m=rise,
+        contact_at_end=contact,
+        details={
+            "rise_at_close_m": z0 - z_table,
+            "max_rise_m": max(max_rise, rise),
+            "max_table_force_n": monitor.max_table_force,
+            "max_push_m": monitor.max_push,
+            "max_tilt_deg": float(np.rad2deg(monitor.max_tilt)),
+        },
+    )

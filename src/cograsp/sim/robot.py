@@ -1,0 +1,204 @@
+"""The simulated Meka: the controllers of thesis 3.1 running on the MuJoCo world.
+
+:class:`SimRobot` implements :class:`cograsp.robot.interface.RobotInterface`. Goals are
+slew-rate limited and clipped by :class:`~cograsp.robot.limits.CommandLimiter`; every physics
+step :meth:`SimRobot.tick` writes the torques of eq. 3.2 (torso and arms, one vectorised PID) and
+of the hand controller (eq. 3.3) into ``data.ctrl``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cograsp.errors import ConfigError
+from cograsp.robot.control import ARM_GAINS, TORSO_GAINS, HandController, JointPID, PIDGains
+from cograsp.robot.interface import HandCommand, RobotState
+from cograsp.robot.kinematics import Side
+from cograsp.robot.limits import (
+    DEFAULT_PROFILE,
+    SLEW_RATE_DEG_S,
+    CommandLimiter,
+    JointLimits,
+    arm_limits,
+    torso_limits,
+)
+from cograsp.robot.model_builder import TENDON_RATIO
+from cograsp.sim.world import World
+
+__all__ = ["POWER_PRESHAPE", "SimRobot"]
+
+FloatArray = NDArray[np.float64]
+
+POWER_PRESHAPE = np.array([np.deg2rad(90.0), 0.0, 0.0, 0.0, 0.0])
+"""Preshape for a power grasp: thumb rolled 90 deg to oppose the fingers, fingers open."""
+
+SIDES: tuple[Side, Side] = ("right", "left")
+
+
+class SimRobot:
+    """Joint-angle control with gravity compensation of the simulated Meka."""
+
+    def __init__(
+        self,
+        world: World,
+        profile: str = DEFAULT_PROFILE,
+        slew_rate_deg_s: float = SLEW_RATE_DEG_S,
+        torso_slew_rate_deg_s: float = 10.0,
+    ) -> None:
+        if not (0.0 < slew_rate_deg_s <= 360.0):
+            raise ConfigError(f"slew rate must be in (0, 360] deg/s, got {slew_rate_deg_s}")
+        self.world = world
+        self.profile = profile
+        self.arm_limits = arm_limits(profile)
+        rate = float(np.deg2rad(slew_rate_deg_s))
+        d = world.data
+        w = world
+        # The 16 position-controlled joints in one vector: torso yaw, pitch, right arm 7, left 7.
+        self._slices = {"torso": slice(0, 2), "right": slice(2, 9), "left": slice(9, 16)}
+        tl = torso_limits()
+        al = self.arm_limits
+        self.limiter = CommandLimiter(
+            JointLimits(
+                np.concatenate([tl.lower, al.lower, al.lower]),
+                np.concatenate([tl.upper, al.upper, al.upper]),
+            ),
+            rate=1.0,
+        )
+        self._rate = np.concatenate(
+            [np.full(2, np.deg2rad(torso_slew_rate_deg_s)), np.full(14, np.deg2rad(slew_rate_deg_s))]
+        )
+        gains = PIDGains(
+            K=TORSO_GAINS.K + ARM_GAINS.K * 2,
+            D=TORSO_GAINS.D + ARM_GAINS.D * 2,
+            I=TORSO_GAINS.I + ARM_GAINS.I * 2,
+            i_limit=TORSO_GAINS.i_limit,
+        )
+        self.pid = JointPID(gains)
+        self.hands = {side: HandController() for side in SIDES}
+        self.hand_command = {side: HandCommand.OPEN for side in SIDES}
+        self._qpos = np.concatenate([w.torso_qpos[:2], w.arms["right"].qpos, w.arms["left"].qpos])
+        self._dof = np.concatenate([w.torso_dof[:2], w.arms["right"].dof, w.arms["left"].dof])
+        self._act = np.concatenate(
+            [w.torso_actuators, w.arms["right"].actuators, w.arms["left"].actuators]
+        )
+        self._slave_dof = int(w.torso_dof[2])
+        self._hand_act = {side: w.arms[side].hand_actuators for side in SIDES}
+        # Least-squares actuator force that cancels the bias forces on each hand actuator's
+        # dofs: one row per actuator, applied to qfrc_bias (eq. 3.3's G for the hand).
+        self._hand_gravity = {side: self._hand_gravity_matrix(side) for side in SIDES}
+        self._lo = w.model.actuator_ctrlrange[:, 0].copy()
+        self._hi = w.model.actuator_ctrlrange[:, 1].copy()
+        self.goal = np.zeros(16)
+        self._prev_target = np.zeros(16)
+        self.hold_current()
+
+    def _hand_gravity_matrix(self, side: Side) -> FloatArray:
+        w = self.world
+        G = np.zeros((5, w.model.nv))
+        for k, dofs in enumerate(w.arms[side].hand_dofs):
+            coef = 1.0 if k == 0 else TENDON_RATIO
+            G[k, dofs] = 1.0 / (coef * len(dofs))
+        return G
+
+    # --- RobotInterface -------------------------------------------------------------------
+    def state(self) -> RobotState:
+        d, w = self.world.data, self.world
+        return RobotState(
+            time=float(d.time),
+            q_torso=d.qpos[w.torso_qpos[:2]].copy(),
+            q_arm={s: d.qpos[w.arms[s].qpos].copy() for s in SIDES},
+            qd_arm={s: d.qvel[w.arms[s].dof].copy() for s in SIDES},
+            hand=dict(self.hand_command),
+        )
+
+    def set_arm_target(self, side: Side, q: FloatArray) -> None:
+        q = np.asarray(q, dtype=float)
+        if q.shape != (7,):
+            raise ConfigError(f"arm target must have shape (7,), got {q.shape}")
+        sl = self._slices[side]
+        self.goal[sl] = np.where(np.isfinite(q), q, self.goal[sl])
+
+    def set_torso_target(self, q: FloatArray) -> None:
+        q = np.asarray(q, dtype=float)
+        if q.shape != (2,):
+            raise ConfigError(f"torso target must have shape (2,), got {q.shape}")
+        sl = self._slices["torso"]
+        self.goal[sl] = np.where(np.isfinite(q), q, self.goal[sl])
+
+    def command_hand(self, side: Side, command: HandCommand) -> None:
+        hand = self.hands[side]
+        if command is HandCommand.OPEN:
+            hand.open()
+        elif command is HandCommand.PRESHAPE:
+            hand.preshape(POWER_PRESHAPE)
+        else:
+            pos, _ = self.world.hand_actuator_state(side)
+            held = hand.target.copy()
+            held[0] = pos[0]
+            hand.close(held)
+        self.hand_command[side] = command
+
+    # --- control loop ------------------------------------------------------------------------
+    def hold_current(self) -> None:
+        """Make the measured posture the goal (after a reset)."""
+        q = self.world.data.qpos[self._qpos].copy()
+        self.limiter.reset(q)
+        self.goal = self.limiter.current.copy()
+        self._prev_target = self.goal.copy()
+        self.pid.reset()
+
+    def goal_of(self, part: str) -> FloatArray:
+        """The current goal of 'torso', 'right' or 'left' [rad]."""
+        return self.goal[self._slices[part]].copy()
+
+    def tick(self) -> None:
+        """Compute and write this physics step's torques (call before every mj_step)."""
+        w = self.world
+        d = w.data
+        dt = w.model.opt.timestep
+        target = self._slew(dt)
+        qd_des = (target - self._prev_target) / dt
+        self._prev_target = target
+        bias = d.qfrc_bias
+        gravity = bias[self._dof]
+        gravity[1] += bias[self._slave_dof]  # the slave pitch's load is carried by the pitch
+        ctrl = d.ctrl
+        ctrl[self._act] = self.pid.torque(
+            d.qpos[self._qpos], d.qvel[self._dof], target, qd_des, gravity, dt
+        )
+        length, velocity = d.actuator_length, d.actuator_velocity
+        for side in SIDES:
+            ids = self._hand_act[side]
+            ctrl[ids] = self.hands[side].torque(
+                length[ids], velocity[ids], self._hand_gravity[side] @ bias
+            )
+        np.minimum(np.maximum(ctrl, self._lo, out=ctrl), self._hi, out=ctrl)
+
+    def _slew(self, dt: float) -> FloatArray:
+        """Per-joint slew-rate limit (arms and torso differ) and clip into the limits."""
+        lim = self.limiter
+        step = self._rate * dt
+        cur = lim.current + np.minimum(np.maximum(self.goal - lim.current, -step), step)
+        lim.current = np.minimum(np.maximum(cur, lim.limits.lower), lim.limits.upper)
+        return lim.current
+
+    def run(self, seconds: float) -> None:
+        """Run control and physics for ``seconds`` of simulated time."""
+        n = max(1, int(round(seconds / self.world.model.opt.timestep)))
+        for _ in range(n):
+            self.tick()
+            self.world.step(1)
+
+    def arm_goal_reached(self, side: Side, tol: float = np.deg2rad(1.0)) -> bool:
+        """Whether the slew-limited target has reached the goal and the arm is near it."""
+        q = self.world.data.qpos[self.world.arms[side].qpos]
+        sl = self._slices[side]
+        return bool(
+            np.all(np.abs(self.limiter.current[sl] - self.goal[sl]) < 1e-9)
+            and np.all(np.abs(q - self.goal[sl]) < tol)
+        )
+
+    @property
+    def limits(self) -> JointLimits:
+        return self.arm_limits

@@ -1,0 +1,360 @@
+"""The simulated workspace: the Meka at its table, with catalog objects, stepped by MuJoCo.
+
+:class:`World` loads ``scene_tabletop.xml`` (which includes ``meka.xml``), adds catalog
+objects as free bodies at any pose, and moves objects along scripted trajectories (the
+tracking experiment, thesis 3.4.6). It knows the model's indices (which qpos/dof/actuator
+belongs to which joint) so that the rest of cograsp never indexes MuJoCo arrays by hand.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from cograsp.errors import ConfigError, UnknownName
+from cograsp.grasping.catalog import ObjectSpec, get_object
+from cograsp.robot.kinematics import ARM_JOINTS, Side
+from cograsp.robot.model_builder import GEOM_GROUPS, MODEL_DIR, TENDON_RATIO
+
+__all__ = [
+    "SCENES",
+    "ObjectMotion",
+    "ObjectPlacement",
+    "World",
+    "WorldConfig",
+]
+
+FloatArray = NDArray[np.float64]
+
+SCENES = {"tabletop": MODEL_DIR / "scene_tabletop.xml", "robot": MODEL_DIR / "meka.xml"}
+TABLE_TOP_Z = 0.70  # m, scene_tabletop.xml
+HAND_ACTUATORS = ("j0", "j1", "j2", "j3", "j4")
+
+ObjectMotion = Callable[[float], tuple[FloatArray, FloatArray]]
+"""A scripted object trajectory: t [s] -> (pos (3,) [m], quat_wxyz (4,)) in the world frame."""
+
+
+@dataclass(frozen=True)
+class ObjectPlacement:
+    """A catalog object at a pose on (or above) the table: position of its footprint centre
+    [m, world frame] and yaw about the vertical [rad]. ``z=None`` puts it on the table top."""
+
+    name: str
+    x: float
+    y: float
+    yaw: float = 0.0
+    z: float | None = None
+    label: str | None = None  # body name suffix; defaults to the object name
+
+    @property
+    def body_name(self) -> str:
+        return f"obj_{self.label or self.name}"
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    """What to load: a scene name from SCENES, the objects, the physics timestep [s]."""
+
+    scene: str = "tabletop"
+    objects: tuple[ObjectPlacement, ...] = ()
+    timestep: float = 0.002
+
+    def __post_init__(self) -> None:
+        if self.scene not in SCENES:
+            raise UnknownName("scene", self.scene, list(SCENES))
+        if not (1e-4 <= self.timestep <= 0.01):
+            raise ConfigError(f"timestep must be in [1e-4, 0.01] s, got {self.timestep}")
+        labels = [o.body_name for o in self.objects]
+        if len(set(labels)) != len(labels):
+            raise ConfigError(f"object labels must be unique, got {labels}")
+
+
+@dataclass(frozen=True)
+class ArmIndex:
+    """Model indices of one arm and its hand."""
+
+    qpos: NDArray[np.int64]  # (7,) arm joint qpos addresses
+    dof: NDArray[np.int64]  # (7,) arm joint dof addresses
+    actuators: NDArray[np.int64]  # (7,) arm motor ids
+    hand_actuators: NDArray[np.int64]  # (5,) J0..J4
+    hand_dofs: tuple[NDArray[np.int64], ...]  # per hand actuator: the dofs it moves
+    hand_body_ids: frozenset[int]  # hand and finger bodies
+    arm_body_ids: frozenset[int]  # arm link bodies
+    tool_site: int
+    ir_sites: tuple[int, ...]  # right hand only: sensors 1, 2, 3
+
+
+def _quat_yaw(yaw: float) -> FloatArray:
+    return np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
+
+
+_GEOM_TYPE = {
+    "box": mujoco.mjtGeom.mjGEOM_BOX,
+    "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
+    "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
+    "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE,
+    "ellipsoid": mujoco.mjtGeom.mjGEOM_ELLIPSOID,
+}
+
+
+def _part_volume(kind: str, size: Sequence[float]) -> float:
+    if kind == "box":
+        return 8 * size[0] * size[1] * size[2]
+    if kind == "cylinder":
+        return np.pi * size[0] ** 2 * 2 * size[1]
+    if kind == "sphere":
+        return 4 / 3 * np.pi * size[0] ** 3
+    if kind == "capsule":
+        return np.pi * size[0] ** 2 * 2 * size[1] + 4 / 3 * np.pi * size[0] ** 3
+    return 4 / 3 * np.pi * size[0] * size[1] * size[2]
+
+
+def _add_object(spec: mujoco.MjSpec, obj: ObjectSpec, place: ObjectPlacement) -> None:
+    z = TABLE_TOP_Z if place.z is None else place.z
+    body = spec.worldbody.add_body(
+        name=place.body_name, pos=[place.x, place.y, z + 0.0005], quat=_quat_yaw(place.yaw)
+    )
+    body.add_freejoint(name=f"{place.body_name}_joint")
+    volumes = [_part_volume(p.kind, p.size) for p in obj.parts]
+    total = sum(volumes)
+    group = GEOM_GROUPS["object"] if obj.ir_visible else GEOM_GROUPS["ir_invisible"]
+    for i, (part, vol) in enumerate(zip(obj.parts, volumes, strict=True)):
+        size = list(part.size) + [0.0] * (3 - len(part.size))
+        body.add_geom(
+            name=f"{place.body_name}_g{i}",
+            type=_GEOM_TYPE[part.kind],
+            size=size,
+            pos=list(part.pos),
+            quat=list(part.quat_wxyz),
+            mass=obj.mass * vol / total,
+            rgba=list(obj.rgba),
+            group=group,
+            contype=1,
+            conaffinity=3,
+            condim=4,
+            friction=[obj.friction, 0.01, 0.001],
+        )
+
+
+class World:
+    """A compiled scene with objects, its data, and the indices of the robot's parts."""
+
+    def __init__(self, config: WorldConfig | None = None) -> None:
+        self.config = config or WorldConfig()
+        spec = mujoco.MjSpec.from_file(str(SCENES[self.config.scene]))
+        spec.option.timestep = self.config.timestep
+        self.objects: dict[str, ObjectSpec] = {}
+        for place in self.config.objects:
+            obj = get_object(place.name)
+            _add_object(spec, obj, place)
+            self.objects[place.body_name] = obj
+        self.model: mujoco.MjModel = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        self._motions: dict[str, ObjectMotion] = {}
+        self.arms = {side: self._arm_index(side) for side in ("right", "left")}
+        m = self.model
+        self.torso_qpos = np.array([m.jnt_qposadr[m.joint(f"torso_j{i}").id] for i in range(3)])
+        self.torso_dof = np.array([m.jnt_dofadr[m.joint(f"torso_j{i}").id] for i in range(3)])
+        self.torso_actuators = np.array([m.actuator(f"torso_j{i}").id for i in range(2)])
+        self.robot_body_ids = frozenset(
+            b for b in range(m.nbody) if m.body(b).name and not m.body(b).name.startswith("obj_")
+            and b != 0 and m.body(b).name not in ("table", "kinect_post")
+        )
+        self.table_geom = m.geom("table_top").id
+        self._obj_body = {name: m.body(name).id for name in self.objects}
+        self._obj_qpos = {
+            name: m.jnt_qposadr[m.joint(f"{name}_joint").id] for name in self.objects
+        }
+        self._obj_dof = {name: m.jnt_dofadr[m.joint(f"{name}_joint").id] for name in self.objects}
+        self.reset()
+
+    # --- structure -------------------------------------------------------------------------
+    def _arm_index(self, side: Side) -> ArmIndex:
+        m = self.model
+        joints = [m.joint(f"{side}_arm_{j}") for j in ARM_JOINTS]
+        hand_act = [m.actuator(f"{side}_hand_{a}") for a in HAND_ACTUATORS]
+        dofs: list[NDArray[np.int64]] = []
+        for act in hand_act:
+            if act.trntype[0] == mujoco.mjtTrn.mjTRN_JOINT:
+                dofs.append(np.array([m.jnt_dofadr[act.trnid[0]]]))
+            else:
+                t = act.trnid[0]
+                adr, num = m.tendon_adr[t], m.tendon_num[t]
+                dofs.append(np.array([m.jnt_dofadr[m.wrap_objid[adr + k]] for k in range(num)]))
+        hand_root = m.body(f"{side}_hand").id
+        hand_bodies = {b for b in range(m.nbody) if self._descends(b, hand_root)}
+        link0 = m.body(f"{side}_arm_link0").id
+        arm_bodies = {b for b in range(m.nbody) if self._descends(b, link0)} - hand_bodies
+        ir = (
+            tuple(m.site(f"right_ir{k}").id for k in (1, 2, 3)) if side == "right" else ()
+        )
+        return ArmIndex(
+            qpos=np.array([m.jnt_qposadr[j.id] for j in joints]),
+            dof=np.array([m.jnt_dofadr[j.id] for j in joints]),
+            actuators=np.array([m.actuator(f"{side}_arm_{j}").id for j in ARM_JOINTS]),
+            hand_actuators=np.array([a.id for a in hand_act]),
+            hand_dofs=tuple(dofs),
+            hand_body_ids=frozenset(hand_bodies),
+            arm_body_ids=frozenset(arm_bodies),
+            tool_site=m.site(f"{side}_tool").id,
+            ir_sites=ir,
+        )
+
+    def _descends(self, body: int, root: int) -> bool:
+        while body > 0:
+            if body == root:
+                return True
+            body = int(self.model.body_parentid[body])
+        return False
+
+    # --- state ----------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def reset(self, keyframe: str = "home") -> None:
+        """Reset to a keyframe; objects go back to their configured placements."""
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        key = m.key(keyframe).id
+        nq_robot = len(m.key_qpos[key]) - 7 * len(self.objects)
+        d.qpos[:nq_robot] = m.key_qpos[key][:nq_robot]
+        for place in self.config.objects:
+            a = self._obj_qpos[place.body_name]
+            z = TABLE_TOP_Z if place.z is None else place.z
+            d.qpos[a : a + 3] = (place.x, place.y, z + 0.0005)
+            d.qpos[a + 3 : a + 7] = _quat_yaw(place.yaw)
+        mujoco.mj_forward(m, d)
+
+    def set_object_motion(self, body_name: str, motion: ObjectMotion | None) -> None:
+        """Move an object kinematically along ``motion`` (None: let physics move it)."""
+        self._check_object(body_name)
+        if motion is None:
+            self._motions.pop(body_name, None)
+        else:
+            self._motions[body_name] = motion
+
+    def step(self, n: int = 1) -> None:
+        """Advance n physics steps, applying scripted object motions before each."""
+        m, d = self.model, self.data
+        for _ in range(n):
+            for name, motion in self._motions.items():
+                t = d.time + m.opt.timestep
+                pos, quat = motion(t)
+                pos0, _ = motion(d.time)
+                a, v = self._obj_qpos[name], self._obj_dof[name]
+                d.qpos[a : a + 3] = pos
+                d.qpos[a + 3 : a + 7] = quat
+                d.qvel[v : v + 3] = (np.asarray(pos) - pos0) / m.opt.timestep
+                d.qvel[v + 3 : v + 6] = 0.0
+            mujoco.mj_step(m, d)
+
+    def _check_object(self, body_name: str) -> None:
+        if body_name not in self._obj_body:
+            raise UnknownName("object in this world", body_name, list(self._obj_body))
+
+    def object_pose(self, body_name: str) -> tuple[FloatArray, FloatArray]:
+        """(pos (3,) [m], quat_wxyz (4,)) of an object's frame in the world."""
+        self._check_object(body_name)
+        b = self._obj_body[body_name]
+        return self.data.xpos[b].copy(), self.data.xquat[b].copy()
+
+    def object_tilt(self, body_name: str) -> float:
+        """Angle [rad] between the object's z axis and the vertical."""
+        self._check_object(body_name)
+        zaxis = self.data.xmat[self._obj_body[body_name]].reshape(3, 3)[:, 2]
+        return float(np.arccos(np.clip(zaxis[2], -1.0, 1.0)))
+
+    def tool_pose(self, side: Side = "right") -> FloatArray:
+        """T_world_tool (4, 4) from MuJoCo."""
+        s = self.arms[side].tool_site
+        T = np.eye(4)
+        T[:3, :3] = self.data.site_xmat[s].reshape(3, 3)
+        T[:3, 3] = self.data.site_xpos[s]
+        return T
+
+    # --- contacts -------------------------------------------------------------------------
+    def contacts(self) -> list[tuple[int, int, float]]:
+        """Active contacts as (body1, body2, normal force [N])."""
+        m, d = self.model, self.data
+        out = []
+        f6 = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            mujoco.mj_contactForce(m, d, i, f6)
+            out.append((int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2]), float(f6[0])))
+        return out
+
+    def hand_object_force(self, side: Side, body_name: str) -> float:
+        """Total normal force [N] between the hand (palm and fingers) and an object."""
+        self._check_object(body_name)
+        ob = self._obj_body[body_name]
+        hand = self.arms[side].hand_body_ids
+        return sum(
+            f for b1, b2, f in self.contacts() if (b1 == ob and b2 in hand) or (b2 == ob and b1 in hand)
+        )
+
+    def hand_contact_count(self, side: Side, body_name: str) -> int:
+        """Number of distinct hand bodies touching the object."""
+        ob = self._obj_body[body_name]
+        hand = self.arms[side].hand_body_ids
+        touching = {b2 if b1 == ob else b1 for b1, b2, _ in self.contacts() if ob in (b1, b2)}
+        return len(touching & hand)
+
+    def robot_table_force(self) -> float:
+        """Normal force [N] between any robot body and the table."""
+        table = int(self.model.geom_bodyid[self.table_geom])
+        robot = self.robot_body_ids
+        return sum(
+            f
+            for b1, b2, f in self.contacts()
+            if (b1 == table and b2 in robot) or (b2 == table and b1 in robot)
+        )
+
+    # --- IR rays (thesis 2.3.1) --------------------------------------------------------------
+    def ir_distances(self) -> FloatArray:
+        """True distances [m] along the three IR sensors' axes to IR-visible geometry, -1 if none.
+
+        Only geom groups 0 (world) and 1 (objects) are seen: not the robot, not transparent
+        objects (group 4).
+        """
+        m, d = self.model, self.data
+        out = np.empty(3)
+        groups = np.zeros(6, dtype=np.uint8)
+        groups[GEOM_GROUPS["world"]] = groups[GEOM_GROUPS["object"]] = 1
+        gid = np.zeros(1, dtype=np.int32)
+        for k, s in enumerate(self.arms["right"].ir_sites):
+            out[k] = mujoco.mj_ray(
+                m, d, d.site_xpos[s], d.site_xmat[s].reshape(3, 3)[:, 2].copy(), groups, 1, -1, gid
+            )
+        return out
+
+    # --- robot state helpers ------------------------------------------------------------------
+    def hand_actuator_state(self, side: Side) -> tuple[FloatArray, FloatArray]:
+        """Positions and velocities of the five hand actuators (joint or tendon units)."""
+        ids = self.arms[side].hand_actuators
+        return self.data.actuator_length[ids].copy(), self.data.actuator_velocity[ids].copy()
+
+    def hand_gravity(self, side: Side) -> FloatArray:
+        """Per hand actuator, the least-squares actuator force that cancels the bias forces."""
+        b = self.data.qfrc_bias
+        out = np.empty(5)
+        for k, dofs in enumerate(self.arms[side].hand_dofs):
+            coef = 1.0 if k == 0 else TENDON_RATIO
+            out[k] = float(np.sum(b[dofs])) * coef / (coef * coef * len(dofs))
+        return out
+
+
+def object_placement_on_slot(name: str, slot: str = "slot_right", yaw: float = 0.0) -> ObjectPlacement:
+    """An object on one of the scene's named table slots."""
+    slots = {"slot_right": (0.45, -0.18), "slot_center": (0.50, 0.0), "slot_left": (0.45, 0.18)}
+    if slot not in slots:
+        raise UnknownName("table slot", slot, list(slots))
+    x, y = slots[slot]
+    return ObjectPlacement(name, x, y, yaw)
+
