@@ -24,14 +24,15 @@ def arm_jacobian(q_arm: FloatArray, side: kin.Side = "right") -> tuple[FloatArra
     """(T_armbase_tool (4, 4), J (6, 7)): geometric Jacobian [linear; angular] in the arm base.
 
     Column i is [z_i x (p_tool - p_i); z_i] with z_i the axis of joint i (the z axis of the frame
-    after DH row i, which the joint rotates about).
+    after DH row i, which the joint rotates about, signed by ARM_JOINT_SIGN).
     """
-    frames = kin.chain(kin.arm_dh(side), np.asarray(q_arm, dtype=float))
+    frames = kin.arm_frames(q_arm, side)
+    sign = kin.ARM_JOINT_SIGN[side]
     T_tool = frames[-1]
     p = T_tool[:3, 3]
     J = np.empty((6, 7))
     for i in range(7):
-        z = frames[i][:3, 2]
+        z = sign[i] * frames[i][:3, 2]
         J[:3, i] = np.cross(z, p - frames[i][:3, 3])
         J[3:, i] = z
     return T_tool, J

@@ -15,7 +15,7 @@ Frames:
 - ``tool``: row 7 of the arm table, 0.04414 m past the spherical wrist, z along the hand.
 
 At q = 0 the arm hangs straight down; J0 > 0 swings it forward, J1 > 0 lifts it sideways
-(outward), J3 > 0 bends the elbow forward.
+(outward), J3 > 0 bends the elbow forward; the left arm mirrors the right (ARM_JOINT_SIGN).
 
 This module is the single source of the robot's geometry: the MJCF model is generated from it
 (:mod:`cograsp.robot.model_builder`) and the analytic IK inverts it.
@@ -34,6 +34,7 @@ from cograsp.errors import ConfigError
 __all__ = [
     "ARM_DH",
     "ARM_JOINTS",
+    "ARM_JOINT_SIGN",
     "BASE_HEIGHT",
     "DHRow",
     "TORSO_DH",
@@ -41,6 +42,7 @@ __all__ = [
     "Side",
     "T_chest_armbase",
     "arm_dh",
+    "arm_frames",
     "chain",
     "dh_transform",
     "fk_arm",
@@ -104,8 +106,22 @@ T_chest_armbase: FloatArray = np.array(
 )
 
 
+ARM_JOINT_SIGN: dict[str, FloatArray] = {
+    "right": np.ones(7),
+    # The left arm is the mirror image of the right: its DH geometry flips d0 and a2
+    # (meka-robot.md), and the joints whose axes lie in the sagittal plane at q = 0 (J1, J2, J4,
+    # J6: fore-aft or vertical axes) turn the other way, so that equal angles give mirrored
+    # postures and both arms share one limit profile and one retargeting convention.
+    "left": np.array([1.0, -1.0, -1.0, 1.0, -1.0, 1.0, -1.0]),
+}
+
+
 def arm_dh(side: Side) -> tuple[DHRow, ...]:
-    """The arm's DH rows; the left arm mirrors the right (d0 and a2 change sign)."""
+    """The arm's DH rows; the left arm mirrors the right (d0 and a2 change sign).
+
+    The left arm's DH angle is theta_offset + ARM_JOINT_SIGN['left'][i] * q_i: use
+    :func:`arm_frames` rather than :func:`chain` for arms.
+    """
     if side == "right":
         return ARM_DH
     if side == "left":
@@ -146,15 +162,23 @@ def chain(rows: tuple[DHRow, ...], q: FloatArray) -> list[FloatArray]:
     return frames
 
 
+def arm_frames(q_arm: FloatArray, side: Side = "right") -> list[FloatArray]:
+    """Frames T_armbase_{i+1} (4, 4) after each arm row (element 7 is the tool frame).
+
+    The axis of joint i, in the arm base frame, is ARM_JOINT_SIGN[side][i] * frames[i][:3, 2].
+    """
+    q_arm = np.asarray(q_arm, dtype=float)
+    if q_arm.shape != (7,):
+        raise ConfigError(f"q_arm must have shape (7,), got {q_arm.shape}")
+    return chain(arm_dh(side), ARM_JOINT_SIGN[side] * q_arm)
+
+
 def fk_arm(q_arm: FloatArray, side: Side = "right") -> FloatArray:
     """T_armbase_tool (4, 4): tool frame in the arm's base (upright chest) frame.
 
     q_arm: (7,) [rad], joints J0..J6.
     """
-    q_arm = np.asarray(q_arm, dtype=float)
-    if q_arm.shape != (7,):
-        raise ConfigError(f"q_arm must have shape (7,), got {q_arm.shape}")
-    return chain(arm_dh(side), q_arm)[-1]
+    return arm_frames(q_arm, side)[-1]
 
 
 def fk_chest(q_torso: FloatArray) -> FloatArray:

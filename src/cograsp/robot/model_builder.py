@@ -162,8 +162,9 @@ def _arm(x: _Xml, side: kin.Side, tendons: list[str], actuators: list[str]) -> N
             f'diaginertia="{_f(ARM_INERTIA[i])}"/>'
         )
         jn = f"{side}_arm_j{i}"
+        axis = "" if kin.ARM_JOINT_SIGN[side][i] > 0 else ' axis="0 0 -1"'
         x.line(
-            f'<joint name="{jn}" class="arm" range="{_range(*lims[i])}" '
+            f'<joint name="{jn}" class="arm"{axis} range="{_range(*lims[i])}" '
             f'armature="{ARM_ARMATURE[i]}" damping="{ARM_DAMPING[i]}"/>'
         )
         actuators.append(

@@ -53,7 +53,7 @@ class TrialResult:
 
 def shoulder_position(q_torso: FloatArray, side: kin.Side = "right") -> FloatArray:
     """World position (3,) of the shoulder (the J0/J1 axes' crossing)."""
-    T = kin.fk_chest(q_torso) @ kin.chain(kin.arm_dh(side), np.zeros(7))[0]
+    T = kin.fk_chest(q_torso) @ kin.arm_frames(np.zeros(7), side)[0]
     return T[:3, 3].copy()
 
 
@@ -94,21 +94,13 @@ def move_arm(
     timeout_s: float,
     monitor: GraspMonitor | None = None,
     log: TrajectoryLog | None = None,
-    tol: float = np.deg2rad(1.5),
 ) -> bool:
-    """Send a joint goal and run until the arm reaches it (True) or the timeout (False)."""
-    robot.set_arm_target(side, q_goal)
-    w = robot.world
-    t_end = w.time + timeout_s
-    steps = max(1, int(round(0.02 / w.model.opt.timestep)))  # check every 20 ms
-    while w.time < t_end:
-        for _ in range(steps):
-            robot.tick()
-            w.step(1)
+    """:meth:`SimRobot.move_arm` with a grasp monitor and a tool log observing every 20 ms."""
+
+    def observe() -> None:
         if monitor is not None:
             monitor.observe()
         if log is not None:
             log.sample(robot, side)
-        if robot.arm_goal_reached(side, tol):
-            return True
-    return False
+
+    return robot.move_arm(side, q_goal, timeout_s, observe)

@@ -121,12 +121,13 @@ def close_and_lift(
     T_goal[2, 3] += c.lift_m
     T_armbase_goal = np.linalg.solve(T_world_armbase, T_goal)
     q_goal = move_tool(st.q_arm[side], T_armbase_goal, robot.limits, side)
-    robot.set_arm_target(side, q_goal)
-    t_end = w.time + c.lift_timeout_s
     max_rise = 0.0
-    while w.time < t_end and not robot.arm_goal_reached(side, tol=np.deg2rad(2.0)):
-        _run_observing(robot, 0.1, None)
+
+    def track_rise() -> None:
+        nonlocal max_rise
         max_rise = max(max_rise, float(w.object_pose(body_name)[0][2]) - z_table)
+
+    robot.move_arm(side, q_goal, c.lift_timeout_s, track_rise, tol=float(np.deg2rad(2.0)))
     _run_observing(robot, c.hold_s, None)
     rise = float(w.object_pose(body_name)[0][2]) - z_table
     contact = w.hand_object_force(side, body_name) > 0.0

@@ -8,6 +8,8 @@ of the hand controller (eq. 3.3) into ``data.ctrl``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -24,6 +26,7 @@ from cograsp.robot.limits import (
     torso_limits,
 )
 from cograsp.robot.model_builder import TENDON_RATIO
+from cograsp.robot.trajectory import MinJerkTrajectory
 from cograsp.sim.world import World
 
 __all__ = ["POWER_PRESHAPE", "SimRobot"]
@@ -190,6 +193,41 @@ class SimRobot:
             self.tick()
             self.world.step(1)
 
+    def move_arm(
+        self,
+        side: Side,
+        q_goal: FloatArray,
+        timeout_s: float,
+        observe: Callable[[], None] | None = None,
+        tol: float = float(np.deg2rad(1.5)),
+        speed_fraction: float = 0.9,
+    ) -> bool:
+        """Move an arm to q_goal along a minimum-jerk joint trajectory (eq. 2.19).
+
+        All joints start and stop together, peak speed at ``speed_fraction`` of the slew rate,
+        so the limiter never bends the path. ``observe`` is called every 20 ms. Runs until the
+        arm is within ``tol`` of the goal (True) or the timeout (False).
+        """
+        w = self.world
+        dt = w.model.opt.timestep
+        traj = MinJerkTrajectory.with_speed_limit(
+            self.goal_of(side), q_goal, speed_fraction * self.slew_rate, t0=w.time
+        )
+        t_end = w.time + timeout_s
+        every = max(1, int(round(0.02 / dt)))
+        k = 0
+        while w.time < t_end:
+            self.set_arm_target(side, traj.sample(w.time + dt).q)
+            self.tick()
+            w.step(1)
+            k += 1
+            if k % every == 0:
+                if observe is not None:
+                    observe()
+                if traj.done(w.time) and self.arm_goal_reached(side, tol):
+                    return True
+        return False
+
     def arm_goal_reached(self, side: Side, tol: float = np.deg2rad(1.0)) -> bool:
         """Whether the slew-limited target has reached the goal and the arm is near it."""
         q = self.world.data.qpos[self.world.arms[side].qpos]
@@ -198,6 +236,11 @@ class SimRobot:
             np.all(np.abs(self.limiter.current[sl] - self.goal[sl]) < 1e-9)
             and np.all(np.abs(q - self.goal[sl]) < tol)
         )
+
+    @property
+    def slew_rate(self) -> float:
+        """The arms' slew-rate limit [rad/s]."""
+        return float(self._rate[2])
 
     @property
     def limits(self) -> JointLimits:

@@ -144,11 +144,11 @@
                 <geom class="arm_col" type="cylinder" size="0.05 0.04" pos="0 0 -0.02"/>
                 <body name="left_arm_link1" pos="0 0 0" quat="0.5 0.5 -0.5 0.5">
                   <inertial pos="0.02633 -0.04326 -0.00094" mass="0.566" diaginertia="0.000915 0.000831 0.000746"/>
-                  <joint name="left_arm_j1" class="arm" range="-0.42586 2.63021" armature="0.08" damping="0.5"/>
+                  <joint name="left_arm_j1" class="arm" axis="0 0 -1" range="-0.42586 2.63021" armature="0.08" damping="0.5"/>
                   <geom class="arm_col" type="sphere" size="0.045"/>
                   <body name="left_arm_link2" pos="-0.03175 -0.27857 0" quat="0.5 0.5 -0.5 0.5">
                     <inertial pos="0.00575 -0.00177 -0.08464" mass="2.296" diaginertia="0.01192 0.01207 0.00206"/>
-                    <joint name="left_arm_j2" class="arm" range="-1.48702 1.48702" armature="0.05" damping="0.3"/>
+                    <joint name="left_arm_j2" class="arm" axis="0 0 -1" range="-1.48702 1.48702" armature="0.05" damping="0.3"/>
                     <geom class="arm_col" type="capsule" size="0.045" fromto="0 0 -0.21857 0 0 -0.05"/>
                     <body name="left_arm_link3" pos="-0.00502 0 0" quat="0.707107 0.707107 0 0">
                       <inertial pos="0 0.02612 -0.00028" mass="0.223" diaginertia="0.000471 0.000425 0.000234"/>
@@ -156,7 +156,7 @@
                       <geom class="arm_col" type="sphere" size="0.04"/>
                       <body name="left_arm_link4" pos="0 0.27747 0" quat="0.707107 -0.707107 0 0">
                         <inertial pos="0.0044 0.00012 -0.13093" mass="1.468" diaginertia="0.00614 0.00616 0.00118"/>
-                        <joint name="left_arm_j4" class="arm" range="-1.93033 1.93033" armature="0.01" damping="0.1"/>
+                        <joint name="left_arm_j4" class="arm" axis="0 0 -1" range="-1.93033 1.93033" armature="0.01" damping="0.1"/>
                         <geom class="arm_col" type="capsule" size="0.04" fromto="0 0 -0.21747 0 0 -0.05"/>
                         <body name="left_arm_link5" pos="0 0 0" quat="0.5 0.5 -0.5 0.5">
                           <inertial pos="8e-05 -0.00163 -0.00123" mass="0.278" diaginertia="0.00013 0.000139 8.9e-05"/>
@@ -164,7 +164,7 @@
                           <geom class="arm_vis" type="sphere" size="0.03"/>
                           <body name="left_arm_link6" pos="0 0 0" quat="0.5 0.5 -0.5 0.5">
                             <inertial pos="0 -0.00953 0.00742" mass="0.093" diaginertia="8.1e-05 5.7e-05 4.4e-05"/>
-                            <joint name="left_arm_j6" class="arm" range="-1.06989 1.06989" armature="0.01" damping="0.05"/>
+                            <joint name="left_arm_j6" class="arm" axis="0 0 -1" range="-1.06989 1.06989" armature="0.01" damping="0.05"/>
                             <geom class="arm_vis" type="sphere" size="0.03"/>
                             <body name="left_hand" pos="0 -0.04414 0" quat="0.707107 0.707107 0 0">
                               <inertial pos="0 0 0.0065" mass="0.663" diaginertia="0.00061333 0.000953449 0.000439569"/>

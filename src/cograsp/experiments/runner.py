@@ -1,0 +1,117 @@
+"""Runs registered experiments: trials in a process pool, a progress bar, JSON and a figure.
+
+Each trial gets its own seed from ``numpy.random.SeedSequence(seed)``, so a run is deterministic
+for a seed whatever the number of workers. The output ``DIR/<id>.json`` holds ``thesis`` (the
+thesis' figures), ``measured`` (same shape), ``trials`` and ``seed``; ``DIR/<id>.png`` is the
+figure.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cograsp.errors import ConfigError
+from cograsp.experiments.registry import Experiment, TrialSpec, get_experiment
+
+__all__ = ["run_experiment", "trial_specs"]
+
+
+def trial_specs(exp: Experiment, quick: bool, seed: int) -> list[TrialSpec]:
+    """The experiment's trials with their seeds."""
+    params = list(exp.plan(quick))
+    seeds = np.random.SeedSequence(seed).generate_state(len(params), dtype=np.uint32)
+    return [TrialSpec(i, dict(p), int(s)) for i, (p, s) in enumerate(zip(params, seeds, strict=True))]
+
+
+def _run_one(exp_id: str, spec: TrialSpec) -> tuple[int, dict[str, Any]]:
+    exp = get_experiment(exp_id)
+    t0 = time.perf_counter()
+    out = exp.run_trial(spec.params, spec.seed)
+    out = {"params": spec.params, "seed": spec.seed, **out, "wall_s": time.perf_counter() - t0}
+    return spec.index, out
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, float) and not np.isfinite(obj):
+        return None
+    return obj
+
+
+def run_experiment(
+    exp_id: str,
+    out_dir: Path,
+    quick: bool = False,
+    workers: int = 1,
+    seed: int = 0,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Run one experiment; write ``<id>.json`` and ``<id>.png`` into out_dir; return the JSON."""
+    if workers < 1:
+        raise ConfigError(f"workers must be >= 1, got {workers}")
+    exp = get_experiment(exp_id)
+    specs = trial_specs(exp, quick, seed)
+    results: list[dict[str, Any] | None] = [None] * len(specs)
+    t0 = time.perf_counter()
+    bar = _progress(progress)
+    with bar:
+        task = bar.add_task(f"{exp.id}", total=len(specs))
+        if workers == 1:
+            for spec in specs:
+                i, out = _run_one(exp.id, spec)
+                results[i] = out
+                bar.advance(task)
+        else:
+            ctx = mp.get_context("spawn")  # no GL or MuJoCo state shared with the parent
+            with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+                futures = [pool.submit(_run_one, exp.id, s) for s in specs]
+                for fut in as_completed(futures):
+                    i, out = fut.result()
+                    results[i] = out
+                    bar.advance(task)
+    trials = [r for r in results if r is not None]
+    measured = exp.summarise(trials)
+    doc = _jsonable(
+        {
+            "id": exp.id,
+            "title": exp.title,
+            "thesis_section": exp.thesis_section,
+            "thesis": exp.thesis,
+            "measured": measured,
+            "trials": trials,
+            "seed": seed,
+            "quick": quick,
+            "wall_s": time.perf_counter() - t0,
+        }
+    )
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / f"{exp.id}.json").write_text(json.dumps(doc, indent=2))
+    exp.figure(doc, out_dir / f"{exp.id}.png")
+    return doc
+
+
+def _progress(enabled: bool) -> Any:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    return Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        disable=not enabled,
+        transient=False,
+    )
