@@ -1,0 +1,532 @@
+"""Recording and replay of teleoperation sessions as MCAP files.
+
+Format (version 1)
+------------------
+A recording is an `MCAP <https://mcap.dev>`_ file (any profile-free MCAP writer will do; we
+write chunked, zstd-compressed files with a summary, as the ``mcap`` package does by default):
+
+- **Metadata** record named ``cograsp.recording`` with string fields ``format_version``
+  (``"1"``), ``tracker_frame`` (a one-line description of the frame, see below) and
+  ``units`` (``"SI"``). Readers reject a different major ``format_version``; a file without
+  the record is read as version 1.
+- **Schemas**: encoding ``jsonschema``; data is a JSON Schema (draft 2020-12) document, UTF-8.
+- **Channels**: message encoding ``json``; one channel per stream (topic); each channel's
+  schema name is fixed per topic (table below).
+- **Messages**: one UTF-8 JSON object per message, no NaN/Infinity (``null`` stands for a
+  missing value where allowed). ``log_time`` = ``publish_time`` = the record's
+  ``timestamp_s`` in integer nanoseconds (``round(timestamp_s * 1e9)``, so timestamps are
+  >= 0), ``sequence`` counts messages per channel from 0.
+
+Streams written by cograsp (others may add channels; readers skip topics they do not know):
+
+``/operator/skeleton``, schema ``cograsp.SkeletonFrame``::
+
+    {"timestamp_s": float, "user_id": int >= 0,
+     "p_tracker_m": [[x, y, z] | null] * 15,     # metres, tracker frame; null = not tracked
+     "quat_wxyz": [[w, x, y, z]] * 15,           # joint frame -> tracker frame, unit
+     "confidence": [float in [0, 1]] * 15}
+
+  Rows follow :class:`cograsp.operator.skeleton.Joint` (head, neck, torso, left shoulder,
+  left elbow, left hand, right shoulder, right elbow, right hand, left hip, left knee,
+  left foot, right hip, right knee, right foot). Tracker frame: origin at the depth camera,
+  z away from the camera, y up, x to the camera's left (the facing operator's right);
+  right-handed. A ``null`` position needs confidence 0.
+
+``/operator/user_event``, schema ``cograsp.UserEvent``::
+
+    {"timestamp_s": float, "user_id": int >= 0,
+     "kind": "new_user" | "pose_detected" | "calibrated" | "user_lost"}
+
+``/operator/hand_state``, schema ``cograsp.HandState``::
+
+    {"timestamp_s": float, "side": "right" | "left", "state": "open" | "closed" | "unknown"}
+    (extra numeric fields, e.g. "ratio" of eq. 2.1, are allowed)
+
+``/operator/arm_command``, schema ``cograsp.ArmCommand``::
+
+    {"timestamp_s": float, "side": "right" | "left", "q_rad": [float] * (4 | 7)}
+
+Reading a malformed message raises :class:`~cograsp.errors.InvalidMessage` naming the topic,
+the message's sequence number and the field that was wrong.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import IO, Any, Self
+
+import numpy as np
+from mcap.exceptions import McapError
+from mcap.reader import McapReader, make_reader
+from mcap.writer import Writer
+
+from cograsp import __version__
+from cograsp.errors import CograspError, ConfigError, InvalidMessage
+from cograsp.operator.skeleton import (
+    JOINT_NAMES,
+    N_JOINTS,
+    SkeletonFrame,
+    UserEvent,
+    UserEventKind,
+)
+from cograsp.operator.sources import SourceBase, SourceItem, register_source
+
+__all__ = [
+    "FORMAT_VERSION",
+    "METADATA_NAME",
+    "SCHEMAS",
+    "TOPIC_ARM_COMMAND",
+    "TOPIC_HAND_STATE",
+    "TOPIC_SKELETON",
+    "TOPIC_USER_EVENT",
+    "RecordedMessage",
+    "RecordingWriter",
+    "ReplaySource",
+    "event_from_record",
+    "event_to_record",
+    "frame_from_record",
+    "frame_to_record",
+    "iter_records",
+]
+
+FORMAT_VERSION = "1"
+METADATA_NAME = "cograsp.recording"
+TRACKER_FRAME_DOC = (
+    "origin at the depth camera; z away from the camera, y up, x to the camera's left "
+    "(operator's right); right-handed; metres"
+)
+
+TOPIC_SKELETON = "/operator/skeleton"
+TOPIC_USER_EVENT = "/operator/user_event"
+TOPIC_HAND_STATE = "/operator/hand_state"
+TOPIC_ARM_COMMAND = "/operator/arm_command"
+
+_NUM = {"type": "number"}
+
+
+def _vec(n: int) -> dict[str, Any]:
+    return {"type": "array", "items": _NUM, "minItems": n, "maxItems": n}
+
+
+_SIDE = {"enum": ["right", "left"]}
+_DRAFT = "https://json-schema.org/draft/2020-12/schema"
+
+SCHEMAS: dict[str, tuple[str, dict[str, Any]]] = {
+    TOPIC_SKELETON: ("cograsp.SkeletonFrame", {
+        "$schema": _DRAFT,
+        "title": "cograsp.SkeletonFrame",
+        "description": "15 NITE joints in the tracker frame (" + TRACKER_FRAME_DOC + "); rows: "
+        + ", ".join(JOINT_NAMES),
+        "type": "object",
+        "required": ["timestamp_s", "user_id", "p_tracker_m", "quat_wxyz", "confidence"],
+        "properties": {
+            "timestamp_s": {"type": "number", "minimum": 0},
+            "user_id": {"type": "integer", "minimum": 0},
+            "p_tracker_m": {"type": "array", "minItems": N_JOINTS, "maxItems": N_JOINTS,
+                            "items": {"anyOf": [_vec(3), {"type": "null"}]}},
+            "quat_wxyz": {"type": "array", "minItems": N_JOINTS, "maxItems": N_JOINTS,
+                          "items": _vec(4)},
+            "confidence": {"type": "array", "minItems": N_JOINTS, "maxItems": N_JOINTS,
+                           "items": {"type": "number", "minimum": 0, "maximum": 1}},
+        },
+    }),
+    TOPIC_USER_EVENT: ("cograsp.UserEvent", {
+        "$schema": _DRAFT,
+        "title": "cograsp.UserEvent",
+        "type": "object",
+        "required": ["timestamp_s", "user_id", "kind"],
+        "properties": {
+            "timestamp_s": {"type": "number", "minimum": 0},
+            "user_id": {"type": "integer", "minimum": 0},
+            "kind": {"enum": [k.value for k in UserEventKind]},
+        },
+    }),
+    TOPIC_HAND_STATE: ("cograsp.HandState", {
+        "$schema": _DRAFT,
+        "title": "cograsp.HandState",
+        "type": "object",
+        "required": ["timestamp_s", "side", "state"],
+        "properties": {
+            "timestamp_s": {"type": "number", "minimum": 0},
+            "side": _SIDE,
+            "state": {"enum": ["open", "closed", "unknown"]},
+        },
+        "additionalProperties": _NUM,
+    }),
+    TOPIC_ARM_COMMAND: ("cograsp.ArmCommand", {
+        "$schema": _DRAFT,
+        "title": "cograsp.ArmCommand",
+        "type": "object",
+        "required": ["timestamp_s", "side", "q_rad"],
+        "properties": {
+            "timestamp_s": {"type": "number", "minimum": 0},
+            "side": _SIDE,
+            "q_rad": {"type": "array", "items": _NUM, "minItems": 4, "maxItems": 7},
+        },
+    }),
+}
+"""Built-in topics: topic -> (schema name, JSON Schema)."""
+
+
+# --------------------------------------------------------------------------- records
+
+
+def _fail(where: str, what: str) -> InvalidMessage:
+    return InvalidMessage(f"{where}: {what}")
+
+
+def _number(rec: Mapping[str, Any], key: str, where: str) -> float:
+    if key not in rec:
+        raise _fail(where, f"missing field {key!r}")
+    v = rec[key]
+    if isinstance(v, bool) or not isinstance(v, int | float) or not np.isfinite(v):
+        raise _fail(where, f"field {key!r} must be a finite number, got {v!r}")
+    return float(v)
+
+
+def _user_id(rec: Mapping[str, Any], where: str) -> int:
+    if "user_id" not in rec:
+        raise _fail(where, "missing field 'user_id'")
+    v = rec["user_id"]
+    if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+        raise _fail(where, f"field 'user_id' must be an integer >= 0, got {v!r}")
+    return v
+
+
+def _rows(rec: Mapping[str, Any], key: str, width: int, where: str, nullable: bool) -> np.ndarray:
+    if key not in rec:
+        raise _fail(where, f"missing field {key!r}")
+    rows = rec[key]
+    if not isinstance(rows, list) or len(rows) != N_JOINTS:
+        n = len(rows) if isinstance(rows, list) else type(rows).__name__
+        raise _fail(where, f"field {key!r} must be a list of {N_JOINTS} rows, got {n}")
+    out = np.full((N_JOINTS, width), np.nan)
+    for i, row in enumerate(rows):
+        if row is None and nullable:
+            continue
+        ok = isinstance(row, list) and len(row) == width and all(
+            isinstance(v, int | float) and not isinstance(v, bool) and np.isfinite(v)
+            for v in row
+        )
+        if not ok:
+            raise _fail(where, f"field {key!r} row {i} ({JOINT_NAMES[i]}) must be "
+                        f"{width} finite numbers{' or null' if nullable else ''}, got {row!r}")
+        out[i] = row
+    return out
+
+
+def frame_to_record(frame: SkeletonFrame) -> dict[str, Any]:
+    """The JSON record (``/operator/skeleton``) of a frame; non-finite positions become null."""
+    p = frame.p_tracker_joints
+    return {
+        "timestamp_s": frame.timestamp_s,
+        "user_id": frame.user_id,
+        "p_tracker_m": [row.tolist() if np.all(np.isfinite(row)) else None for row in p],
+        "quat_wxyz": frame.quat_wxyz_tracker_joints.tolist(),
+        "confidence": frame.confidence.tolist(),
+    }
+
+
+def frame_from_record(rec: Any, where: str = TOPIC_SKELETON) -> SkeletonFrame:
+    """Decode and validate a ``/operator/skeleton`` record; InvalidMessage names the bad field."""
+    if not isinstance(rec, dict):
+        raise _fail(where, f"record must be a JSON object, got {type(rec).__name__}")
+    t = _number(rec, "timestamp_s", where)
+    uid = _user_id(rec, where)
+    p = _rows(rec, "p_tracker_m", 3, where, nullable=True)
+    q = _rows(rec, "quat_wxyz", 4, where, nullable=False)
+    conf = rec.get("confidence")
+    if not isinstance(conf, list) or len(conf) != N_JOINTS or not all(
+        isinstance(c, int | float) and not isinstance(c, bool) for c in conf
+    ):
+        raise _fail(where, f"field 'confidence' must be a list of {N_JOINTS} numbers, got "
+                    f"{conf!r}")
+    try:
+        return SkeletonFrame(t, uid, p, np.asarray(conf, dtype=float), q)
+    except InvalidMessage as exc:
+        raise _fail(where, str(exc)) from exc
+
+
+def event_to_record(event: UserEvent) -> dict[str, Any]:
+    """The JSON record (``/operator/user_event``) of a user event."""
+    return {"timestamp_s": event.timestamp_s, "user_id": event.user_id,
+            "kind": event.kind.value}
+
+
+def event_from_record(rec: Any, where: str = TOPIC_USER_EVENT) -> UserEvent:
+    """Decode and validate a ``/operator/user_event`` record."""
+    if not isinstance(rec, dict):
+        raise _fail(where, f"record must be a JSON object, got {type(rec).__name__}")
+    t = _number(rec, "timestamp_s", where)
+    uid = _user_id(rec, where)
+    kinds = [k.value for k in UserEventKind]
+    if rec.get("kind") not in kinds:
+        raise _fail(where, f"field 'kind' must be one of {kinds}, got {rec.get('kind')!r}")
+    return UserEvent(UserEventKind(rec["kind"]), uid, t)
+
+
+def _check_side_record(rec: Any, where: str, key: str, choices: list[str] | None) -> None:
+    if not isinstance(rec, dict):
+        raise _fail(where, f"record must be a JSON object, got {type(rec).__name__}")
+    _number(rec, "timestamp_s", where)
+    if rec.get("side") not in ("right", "left"):
+        raise _fail(where, f"field 'side' must be 'right' or 'left', got {rec.get('side')!r}")
+    if choices is not None and rec.get(key) not in choices:
+        raise _fail(where, f"field {key!r} must be one of {choices}, got {rec.get(key)!r}")
+
+
+def _validate_hand_state(rec: Any, where: str) -> None:
+    _check_side_record(rec, where, "state", ["open", "closed", "unknown"])
+
+
+def _validate_command(rec: Any, where: str) -> None:
+    _check_side_record(rec, where, "q_rad", None)
+    q = rec.get("q_rad")
+    if not isinstance(q, list) or len(q) not in (4, 7) or not all(
+        isinstance(v, int | float) and not isinstance(v, bool) and np.isfinite(v) for v in q
+    ):
+        raise _fail(where, f"field 'q_rad' must be 4 or 7 finite numbers, got {q!r}")
+
+
+_VALIDATORS = {
+    TOPIC_SKELETON: lambda rec, where: frame_from_record(rec, where),
+    TOPIC_USER_EVENT: lambda rec, where: event_from_record(rec, where),
+    TOPIC_HAND_STATE: _validate_hand_state,
+    TOPIC_ARM_COMMAND: _validate_command,
+}
+
+
+def _time_ns(timestamp_s: float, where: str) -> int:
+    if not (np.isfinite(timestamp_s) and timestamp_s >= 0):
+        raise _fail(where, f"timestamp_s must be a finite number >= 0, got {timestamp_s!r}")
+    return int(round(timestamp_s * 1e9))
+
+
+# --------------------------------------------------------------------------- writer
+
+
+class RecordingWriter:
+    """Write a session to an MCAP file (format above); a context manager.
+
+    ``RecordingWriter(path)`` opens the file; the built-in topics' channels are registered on
+    first use; :meth:`add_channel` registers further streams. Every built-in record is
+    validated before it is written (InvalidMessage if malformed).
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        try:
+            self._file: IO[bytes] = open(self.path, "wb")  # noqa: SIM115 - closed in close()
+        except OSError as exc:
+            raise ConfigError(f"cannot create recording {self.path}: {exc}") from exc
+        self._writer = Writer(self._file)
+        self._writer.start(profile="", library=f"cograsp {__version__}")
+        self._writer.add_metadata(METADATA_NAME, {
+            "format_version": FORMAT_VERSION,
+            "tracker_frame": TRACKER_FRAME_DOC,
+            "units": "SI",
+        })
+        self._channels: dict[str, int] = {}
+        self._sequence: dict[str, int] = {}
+        self._closed = False
+
+    def add_channel(self, topic: str, schema_name: str, json_schema: Mapping[str, Any]) -> None:
+        """Register a stream ``topic`` with its JSON Schema (before writing to it)."""
+        if topic in self._channels:
+            raise ConfigError(f"channel {topic!r} is already registered")
+        schema_id = self._writer.register_schema(
+            name=schema_name, encoding="jsonschema",
+            data=json.dumps(json_schema, sort_keys=True).encode(),
+        )
+        self._channels[topic] = self._writer.register_channel(
+            topic=topic, message_encoding="json", schema_id=schema_id
+        )
+        self._sequence[topic] = 0
+
+    def write(self, topic: str, record: Mapping[str, Any]) -> None:
+        """Write one JSON record (with its ``timestamp_s``) to ``topic``."""
+        if self._closed:
+            raise CograspError(f"recording {self.path} is closed")
+        where = f"{topic} message {self._sequence.get(topic, 0)}"
+        if topic in _VALIDATORS:
+            _VALIDATORS[topic](record, where)
+        if topic not in self._channels:
+            if topic not in SCHEMAS:
+                raise ConfigError(f"unknown topic {topic!r}: register it with add_channel() "
+                                  f"or use one of {sorted(SCHEMAS)}")
+            self.add_channel(topic, *SCHEMAS[topic])
+        t_ns = _time_ns(float(record.get("timestamp_s", np.nan)), where)
+        try:
+            data = json.dumps(record, allow_nan=False, separators=(",", ":")).encode()
+        except (TypeError, ValueError) as exc:
+            raise _fail(where, f"record is not JSON-serialisable: {exc}") from exc
+        self._writer.add_message(channel_id=self._channels[topic], log_time=t_ns, data=data,
+                                 publish_time=t_ns, sequence=self._sequence[topic])
+        self._sequence[topic] += 1
+
+    def write_frame(self, frame: SkeletonFrame) -> None:
+        """Write a skeleton frame to ``/operator/skeleton``."""
+        self.write(TOPIC_SKELETON, frame_to_record(frame))
+
+    def write_event(self, event: UserEvent) -> None:
+        """Write a user event to ``/operator/user_event``."""
+        self.write(TOPIC_USER_EVENT, event_to_record(event))
+
+    def write_item(self, item: SourceItem) -> None:
+        """Write whatever a source read (frame or event)."""
+        if isinstance(item, SkeletonFrame):
+            self.write_frame(item)
+        else:
+            self.write_event(item)
+
+    def write_hand_state(self, timestamp_s: float, side: str, state: str,
+                         **extra: float) -> None:
+        """Write a hand state ("open" | "closed" | "unknown") to ``/operator/hand_state``."""
+        self.write(TOPIC_HAND_STATE, {"timestamp_s": timestamp_s, "side": side,
+                                      "state": state, **extra})
+
+    def write_command(self, timestamp_s: float, side: str, q_rad: np.ndarray) -> None:
+        """Write an arm joint command (4 or 7 angles [rad]) to ``/operator/arm_command``."""
+        self.write(TOPIC_ARM_COMMAND, {"timestamp_s": timestamp_s, "side": side,
+                                       "q_rad": np.asarray(q_rad, dtype=float).tolist()})
+
+    def close(self) -> None:
+        """Finish the MCAP summary and close the file (idempotent)."""
+        if not self._closed:
+            self._closed = True
+            self._writer.finish()
+            self._file.close()
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.close()
+
+
+# --------------------------------------------------------------------------- reader
+
+
+@dataclass(frozen=True)
+class RecordedMessage:
+    """One decoded message: topic, schema name, sequence, timestamp [s] and JSON record."""
+
+    topic: str
+    schema_name: str
+    sequence: int
+    timestamp_s: float
+    record: Any
+
+
+def _open_reader(path: Path) -> tuple[IO[bytes], McapReader]:
+    try:
+        f: IO[bytes] = open(path, "rb")  # noqa: SIM115 - the caller closes it
+    except OSError as exc:
+        raise ConfigError(f"cannot open recording {path}: {exc}") from exc
+    try:
+        reader = make_reader(f)
+        for meta in reader.iter_metadata():
+            if meta.name == METADATA_NAME:
+                version = meta.metadata.get("format_version", "?")
+                if version.split(".")[0] != FORMAT_VERSION:
+                    raise InvalidMessage(f"{path}: recording format_version {version!r}; this "
+                                         f"reader understands version {FORMAT_VERSION}")
+    except McapError as exc:
+        f.close()
+        raise InvalidMessage(f"{path} is not a readable MCAP file: {exc}") from exc
+    except InvalidMessage:
+        f.close()
+        raise
+    return f, reader
+
+
+def _decode(reader: McapReader, path: Path, topics: list[str] | None) -> Iterator[
+        RecordedMessage]:
+    try:
+        for schema, channel, message in reader.iter_messages(topics=topics):
+            where = f"{path}: {channel.topic} message {message.sequence}"
+            expected = SCHEMAS.get(channel.topic, (None,))[0]
+            name = schema.name if schema is not None else ""
+            if expected is not None and name != expected:
+                raise _fail(where, f"channel schema is {name!r}, expected {expected!r}")
+            if channel.message_encoding != "json":
+                raise _fail(where, f"message encoding {channel.message_encoding!r}; only "
+                            "'json' is supported")
+            try:
+                rec = json.loads(message.data)
+            except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+                raise _fail(where, f"payload is not valid JSON: {exc}") from exc
+            yield RecordedMessage(channel.topic, name, message.sequence,
+                                  message.log_time * 1e-9, rec)
+    except McapError as exc:
+        raise InvalidMessage(f"{path}: corrupt MCAP data: {exc}") from exc
+
+
+def iter_records(path: str | Path, topics: list[str] | None = None) -> Iterator[
+        RecordedMessage]:
+    """All messages of a recording (or of ``topics``) in log-time order, built-ins validated."""
+    path = Path(path)
+    f, reader = _open_reader(path)
+    try:
+        for msg in _decode(reader, path, topics):
+            if msg.topic in _VALIDATORS:
+                _VALIDATORS[msg.topic](msg.record, f"{path}: {msg.topic} message "
+                                                   f"{msg.sequence}")
+            yield msg
+    finally:
+        f.close()
+
+
+@register_source("replay")
+class ReplaySource(SourceBase):
+    """Replays the skeleton frames and user events of a recording (a SkeletonSource).
+
+    path: the MCAP file. realtime: if True, ``read`` sleeps so that items come out at their
+    recorded pace; otherwise as fast as they are read. Malformed messages raise InvalidMessage.
+    """
+
+    def __init__(self, path: str | Path, realtime: bool = False) -> None:
+        self.path = Path(path)
+        self.realtime = bool(realtime)
+        self._file: IO[bytes] | None = None
+        self._messages: Iterator[RecordedMessage] | None = None
+        self._t0: tuple[float, float] | None = None
+
+    def connect(self) -> None:
+        """Open the file and start at its first message."""
+        self.close()
+        self._file, reader = _open_reader(self.path)
+        self._messages = _decode(reader, self.path, [TOPIC_SKELETON, TOPIC_USER_EVENT])
+        self._t0 = None
+
+    def read(self) -> SourceItem | None:
+        """The next frame or event; None at the end of the recording."""
+        if self._messages is None:
+            raise CograspError("ReplaySource.read() before connect(); use `with source:`")
+        msg = next(self._messages, None)
+        if msg is None:
+            return None
+        where = f"{self.path}: {msg.topic} message {msg.sequence}"
+        item: SourceItem = (frame_from_record(msg.record, where) if msg.topic == TOPIC_SKELETON
+                            else event_from_record(msg.record, where))
+        if self.realtime:
+            now = time.monotonic()
+            if self._t0 is None:
+                self._t0 = (now, msg.timestamp_s)
+            wait = (msg.timestamp_s - self._t0[1]) - (now - self._t0[0])
+            if wait > 0:
+                time.sleep(wait)
+        return item
+
+    def close(self) -> None:
+        """Close the file (idempotent)."""
+        self._messages = None
+        if self._file is not None:
+            self._file.close()
+            self._file = None

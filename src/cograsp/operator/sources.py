@@ -1,0 +1,197 @@
+"""Skeleton sources: one interface for simulated operators, recordings and live trackers.
+
+A source yields, one :meth:`SkeletonSource.read` at a time, :class:`SkeletonFrame` objects (in
+the ``tracker`` frame, metres: see :mod:`cograsp.operator.skeleton`) and
+:class:`UserEvent` objects (new user, T-pose detected, calibrated, user lost), in time order;
+``read`` returns None when the source has ended. Sources are context managers::
+
+    with open_source("replay", path="session.mcap") as src:
+        for item in iter_source(src):
+            ...
+
+Registry
+--------
+Every kind of source is a factory in one registry, :data:`SOURCES` (kind -> factory taking
+keyword parameters and returning an unconnected source). :func:`open_source` looks a kind up,
+builds and connects the source; an unknown kind raises
+:class:`~cograsp.errors.UnknownName` listing the registered kinds. Built-in kinds:
+
+- ``"frames"``: :class:`FrameListSource`, an in-memory sequence (tests, generated data);
+- ``"replay"``: :class:`cograsp.operator.recording.ReplaySource`, an MCAP recording (its
+  module is imported lazily on first use; see :data:`LAZY_SOURCES`);
+- the simulated operator registers itself (``"simulated"``) from its own module.
+
+Extension point for live trackers
+---------------------------------
+A live tracker (OpenNI/NITE, Kinect SDK, a camera + pose network ...) is a class with
+``connect()``, ``read()``, ``close()`` (and ``__enter__``/``__exit__``; inherit
+:class:`SourceBase` for those) that:
+
+1. converts positions to metres in the ``tracker`` frame documented in
+   :mod:`cograsp.operator.skeleton` (x to the operator's right, y up, z away from the camera),
+   joint rows in :class:`~cograsp.operator.skeleton.Joint` order, confidences in [0, 1];
+2. emits :class:`UserEvent` objects for the tracker's callbacks (NEW_USER, POSE_DETECTED,
+   CALIBRATED, USER_LOST); if the tracker has none, feed frames through
+   :class:`~cograsp.operator.skeleton.UserPresence`;
+3. blocks in ``read`` for at most its ``timeout_s`` and returns None only when the stream has
+   ended (raise :class:`~cograsp.errors.TrackingLost` if the device disappears);
+4. imports its hardware library inside ``connect`` and, if missing, raises
+   :class:`~cograsp.errors.ConfigError` naming the extra to install;
+5. registers itself::
+
+       @register_source("openni")
+       class OpenNISource(SourceBase): ...
+
+   and is listed in :data:`LAZY_SOURCES` (kind -> module) so that ``open_source("openni")``
+   works without importing the module first.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Iterator, Sequence
+from types import TracebackType
+from typing import Any, Protocol, Self, TypeVar, runtime_checkable
+
+from cograsp.errors import CograspError, ConfigError, UnknownName
+from cograsp.operator.skeleton import SkeletonFrame, UserEvent
+
+__all__ = [
+    "LAZY_SOURCES",
+    "SOURCES",
+    "FrameListSource",
+    "SkeletonSource",
+    "SourceBase",
+    "SourceItem",
+    "iter_source",
+    "open_source",
+    "register_source",
+    "source_kinds",
+]
+
+SourceItem = SkeletonFrame | UserEvent
+"""What a source's ``read`` returns (None at the end of the stream)."""
+
+
+@runtime_checkable
+class SkeletonSource(Protocol):
+    """Anything that yields skeleton frames and user events; a context manager."""
+
+    def connect(self) -> None:
+        """Open the device or file; reading before connecting raises CograspError."""
+
+    def read(self) -> SourceItem | None:
+        """The next frame or event, in time order; None when the source has ended."""
+
+    def close(self) -> None:
+        """Release the device or file; closing twice is harmless."""
+
+    def __enter__(self) -> Self: ...
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None: ...
+
+
+class SourceBase:
+    """Context-manager plumbing for sources: ``with src:`` connects and closes."""
+
+    def connect(self) -> None:  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def close(self) -> None:  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def __enter__(self) -> Self:
+        self.connect()
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+
+SourceFactory = Callable[..., SkeletonSource]
+SOURCES: dict[str, SourceFactory] = {}
+"""The registry: source kind -> factory(**params) returning an unconnected source."""
+
+LAZY_SOURCES: dict[str, str] = {"replay": "cograsp.operator.recording"}
+"""Kinds whose module registers them on import: kind -> module imported on first use."""
+
+F = TypeVar("F", bound=SourceFactory)
+
+
+def register_source(kind: str) -> Callable[[F], F]:
+    """Decorator: register a source class or factory under ``kind`` (unique)."""
+
+    def deco(factory: F) -> F:
+        if kind in SOURCES and SOURCES[kind] is not factory:
+            raise ConfigError(f"source kind {kind!r} is already registered")
+        SOURCES[kind] = factory
+        return factory
+
+    return deco
+
+
+def source_kinds() -> tuple[str, ...]:
+    """All kinds that :func:`open_source` accepts (registered or lazily importable)."""
+    return tuple(sorted(set(SOURCES) | set(LAZY_SOURCES)))
+
+
+def open_source(kind: str, **params: Any) -> SkeletonSource:
+    """Build the source of ``kind`` with ``params`` and connect it.
+
+    Raises UnknownName (listing the valid kinds) for an unknown kind.
+    """
+    if kind not in SOURCES and kind in LAZY_SOURCES:
+        importlib.import_module(LAZY_SOURCES[kind])
+    if kind not in SOURCES:
+        raise UnknownName("skeleton source", kind, source_kinds())
+    src = SOURCES[kind](**params)
+    src.connect()
+    return src
+
+
+def iter_source(source: SkeletonSource) -> Iterator[SourceItem]:
+    """Iterate over a connected source's frames and events until it ends."""
+    while (item := source.read()) is not None:
+        yield item
+
+
+@register_source("frames")
+class FrameListSource(SourceBase):
+    """An in-memory source: yields ``items`` (frames and events) in the given order."""
+
+    def __init__(self, items: Sequence[SourceItem]) -> None:
+        for i, item in enumerate(items):
+            if not isinstance(item, SkeletonFrame | UserEvent):
+                raise ConfigError(
+                    f"items[{i}] is a {type(item).__name__}; expected SkeletonFrame or UserEvent"
+                )
+        self._items = list(items)
+        self._next = 0
+        self._connected = False
+
+    def connect(self) -> None:
+        """Start from the first item."""
+        self._next, self._connected = 0, True
+
+    def read(self) -> SourceItem | None:
+        """The next item, or None after the last."""
+        if not self._connected:
+            raise CograspError("FrameListSource.read() before connect(); use `with source:`")
+        if self._next >= len(self._items):
+            return None
+        self._next += 1
+        return self._items[self._next - 1]
+
+    def close(self) -> None:
+        """Stop reading."""
+        self._connected = False

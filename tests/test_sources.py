@@ -1,0 +1,76 @@
+"""Tests of cograsp.operator.sources."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cograsp.errors import CograspError, ConfigError, UnknownName
+from cograsp.operator.recording import ReplaySource
+from cograsp.operator.skeleton import N_JOINTS, SkeletonFrame, UserEvent, UserEventKind
+from cograsp.operator.sources import (
+    SOURCES,
+    FrameListSource,
+    SkeletonSource,
+    iter_source,
+    open_source,
+    register_source,
+    source_kinds,
+)
+
+
+def frame(t_s: float) -> SkeletonFrame:
+    return SkeletonFrame(t_s, 1, np.full((N_JOINTS, 3), t_s), np.ones(N_JOINTS))
+
+
+def test_frames_source_yields_items_then_none() -> None:
+    """open_source("frames") connects and yields the items in order, then None."""
+    items = [UserEvent(UserEventKind.NEW_USER, 1, 0.0), frame(0.0), frame(0.1)]
+    with open_source("frames", items=items) as src:
+        assert list(iter_source(src)) == items
+        assert src.read() is None
+
+
+def test_unknown_kind_lists_the_valid_ones() -> None:
+    """An unknown source kind raises UnknownName naming frames and replay."""
+    with pytest.raises(UnknownName, match="frames, replay"):
+        open_source("kinect9")
+
+
+def test_read_before_connect_is_an_error() -> None:
+    """Reading an unconnected source raises CograspError saying to connect."""
+    with pytest.raises(CograspError, match="connect"):
+        FrameListSource([frame(0.0)]).read()
+
+
+def test_sources_satisfy_the_protocol() -> None:
+    """The in-memory and replay sources are SkeletonSources."""
+    assert isinstance(FrameListSource([]), SkeletonSource)
+    assert isinstance(ReplaySource("unused.mcap"), SkeletonSource)
+
+
+def test_registering_a_kind_twice_is_refused() -> None:
+    """A second factory under an existing kind raises ConfigError."""
+    with pytest.raises(ConfigError, match="already registered"):
+        register_source("frames")(lambda: FrameListSource([]))
+
+
+def test_registry_is_the_one_place_kinds_come_from() -> None:
+    """A newly registered kind is opened by open_source and listed by source_kinds."""
+
+    @register_source("test_only_empty")
+    def make() -> FrameListSource:
+        return FrameListSource([])
+
+    try:
+        assert "test_only_empty" in source_kinds()
+        with open_source("test_only_empty") as src:
+            assert src.read() is None
+    finally:
+        del SOURCES["test_only_empty"]
+
+
+def test_frame_list_rejects_other_objects() -> None:
+    """Items that are neither frames nor events are refused at construction."""
+    with pytest.raises(ConfigError, match="items\\[0\\]"):
+        FrameListSource(["not a frame"])  # type: ignore[list-item]
