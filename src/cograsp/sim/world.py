@@ -165,7 +165,8 @@ class World:
             b for b in range(m.nbody) if m.body(b).name and not m.body(b).name.startswith("obj_")
             and b != 0 and m.body(b).name not in ("table", "kinect_post")
         )
-        self.table_geom = m.geom("table_top").id
+        table = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table_top")
+        self.table_geom = int(table)  # -1 in scenes without a table
         self._obj_body = {name: m.body(name).id for name in self.objects}
         self._obj_qpos = {
             name: m.jnt_qposadr[m.joint(f"{name}_joint").id] for name in self.objects
@@ -307,7 +308,9 @@ class World:
         return len(touching & hand)
 
     def robot_table_force(self) -> float:
-        """Normal force [N] between any robot body and the table."""
+        """Normal force [N] between any robot body and the table (0 without a table)."""
+        if self.table_geom < 0:
+            return 0.0
         table = int(self.model.geom_bodyid[self.table_geom])
         robot = self.robot_body_ids
         return sum(
