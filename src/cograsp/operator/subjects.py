@@ -1,0 +1,200 @@
+"""Named parameter sets of simulated operators (the people of thesis 3.4.2 and a default).
+
+Every parameter says where it comes from. Two kinds:
+
+- *measured elsewhere*: anthropometry, reaction and feedback delays, motor noise, tremor,
+  tracker noise. Taken from the literature, the same for every subject unless the literature
+  gives a spread (sex-specific anthropometry).
+- *calibrated*: the skill parameters (closing threshold, correction gain) and the depth
+  misjudgement (per-trial bias along the camera ray). Calibrated ONLY against the thesis'
+  full-teleoperation results: Table 3.4's r = inf row (subjects 1-5: 7, 3, 2, 3, 6 successes
+  of 10) and Table 3.3's full teleoperation (can 4/10, bottle 3/10, tape 9/10; the 'default'
+  subject aims at the can's 4/10, close to the Table 3.4 mean of 4.2/10). Never against any
+  assisted result (r < inf, human-aided): those are what the simulation must *predict*.
+
+Calibration method (``cograsp.operator.human.reach_success_rate``): 100 kinematic reaches per
+subject to the can position of :data:`cograsp.operator.human.DEFAULT_GOAL_WORLD`, success =
+tool point within :data:`cograsp.operator.human.REACH_SUCCESS_RADIUS_M` of the goal when the
+operator closes the hand (a proxy until the simulated grasp check replaces it); the
+depth-bias sigma was adjusted per subject (rng seed 10; +-0.05 sampling error), the rest set
+by hand from the skill ordering. Result: 0.73, 0.29, 0.20, 0.31, 0.64 for subjects 1-5.
+
+Thesis 3.4.2: five healthy right-handed subjects, 3 male and 2 female (subjects 3 and 4), all
+naive to teleoperation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from cograsp.errors import ConfigError, UnknownName
+
+__all__ = [
+    "SUBJECTS",
+    "Subject",
+    "get_subject",
+    "subject_names",
+]
+
+# Winter (2009), "Biomechanics and Motor Control of Human Movement", 4th ed., Fig. 4.1:
+# segment lengths as fractions of stature H.
+WINTER_UPPER_ARM = 0.186  # shoulder - elbow
+WINTER_FOREARM = 0.146  # elbow - wrist
+WINTER_HAND = 0.108  # wrist - middle fingertip
+WINTER_SHOULDER_WIDTH = 0.259  # between the shoulder joints
+NITE_HAND_FRACTION = 0.4
+"""NITE's hand joint lies near the palm centre: this fraction of the hand length past the
+wrist (design choice; Winter 2009 puts the hand's centre of mass at 0.506 of wrist to knuckle
+II, about 0.4 of the full hand length)."""
+
+STATURE_MALE_M = 1.75  # 50th-percentile adult male, NASA-STD-3000 Vol. I, Table 3.3.1.3-1
+STATURE_FEMALE_M = 1.62  # 50th-percentile adult female, same source
+
+
+@dataclass(frozen=True)
+class Subject:
+    """One simulated operator's parameters (SI units; sources in :data:`SUBJECTS`' comments).
+
+    Body: stature_m -> upper_arm_m, forearm_m (elbow to hand joint), shoulder_width_m.
+    Timing: reaction_time_s (goal appears -> first movement), feedback_delay_s (end of a
+    sub-movement -> decision on the next, while watching the robot settle), video_delay_s
+    (what the operator sees lags the robot).
+    Motor: primary_gain (fraction of the planned primary movement executed), correction_gain
+    (fraction of each perceived error corrected), motor_noise_k (SD of the executed joint
+    amplitude per unit amplitude: signal-dependent noise), peak_joint_speed_rad_s, tremor_m,
+    tremor_hz (band).
+    Perception (through the robot's head camera, 2D): lateral_noise_m (image-plane error at
+    the object), depth_gain (how much of a depth difference along the camera ray is seen),
+    depth_bias_sigma_m (per-trial misjudged depth of hand vs object along the ray),
+    depth_noise_m (per-look noise along the ray).
+    Skill: closing_threshold_m (closes when the perceived error is below), max_corrections,
+    patience_s (closes anyway after this long).
+    Tracker: tracker_noise_m (per axis, per joint), tracker_noise_rho (frame-to-frame
+    correlation at 30 Hz), tracking_loss_rate_hz, tracking_loss_s (min, max duration).
+    """
+
+    name: str
+    stature_m: float = STATURE_MALE_M
+    reaction_time_s: float = 0.25
+    feedback_delay_s: float = 0.2
+    video_delay_s: float = 0.1
+    primary_gain: float = 0.92
+    correction_gain: float = 0.75
+    motor_noise_k: float = 0.08
+    peak_joint_speed_rad_s: float = 0.45
+    tremor_m: float = 0.0007
+    tremor_hz: tuple[float, float] = (8.0, 12.0)
+    lateral_noise_m: float = 0.004
+    depth_gain: float = 0.6
+    depth_bias_sigma_m: float = 0.03
+    depth_noise_m: float = 0.01
+    closing_threshold_m: float = 0.02
+    max_corrections: int = 12
+    patience_s: float = 40.0
+    tracker_noise_m: float = 0.006
+    tracker_noise_rho: float = 0.5
+    tracking_loss_rate_hz: float = 0.02
+    tracking_loss_s: tuple[float, float] = (0.2, 0.8)
+
+    def __post_init__(self) -> None:
+        positive = ("stature_m", "reaction_time_s", "feedback_delay_s", "peak_joint_speed_rad_s",
+                    "closing_threshold_m", "patience_s")
+        for f in positive:
+            if not getattr(self, f) > 0:
+                raise ConfigError(f"subject {self.name!r}: {f} must be > 0, got "
+                                  f"{getattr(self, f)}")
+        for f in ("primary_gain", "correction_gain", "depth_gain"):
+            if not 0.0 < getattr(self, f) <= 1.5:
+                raise ConfigError(f"subject {self.name!r}: {f} must be in (0, 1.5]")
+        if not 0.0 <= self.tracker_noise_rho < 1.0:
+            raise ConfigError(f"subject {self.name!r}: tracker_noise_rho must be in [0, 1)")
+
+    @property
+    def upper_arm_m(self) -> float:
+        """Shoulder to elbow [m] (Winter 2009)."""
+        return WINTER_UPPER_ARM * self.stature_m
+
+    @property
+    def forearm_m(self) -> float:
+        """Elbow to the NITE hand joint [m] (Winter 2009 + NITE_HAND_FRACTION)."""
+        return (WINTER_FOREARM + NITE_HAND_FRACTION * WINTER_HAND) * self.stature_m
+
+    @property
+    def shoulder_width_m(self) -> float:
+        """Between the shoulder joints [m] (Winter 2009)."""
+        return WINTER_SHOULDER_WIDTH * self.stature_m
+
+    def with_(self, **changes: object) -> Subject:
+        """A copy with some parameters changed (validated again)."""
+        return replace(self, **changes)  # type: ignore[arg-type]
+
+
+# Defaults in Subject, with their sources:
+# - reaction_time_s 0.25: simple visual reaction time about 0.2-0.3 s (Welford 1980,
+#   "Reaction Times"; Luce 1986).
+# - feedback_delay_s 0.2: visual feedback for corrections takes about 0.1-0.25 s (Keele &
+#   Posner 1968; Elliott et al. 2001, Psychol. Bull. 127; Elliott et al. 2010 review);
+#   the brief's 150-250 ms.
+# - video_delay_s 0.1: streamed head-camera video (design choice; a few frames).
+# - primary_gain 0.92: primary sub-movements undershoot the target by several per cent
+#   (Elliott et al. 2001; Meyer et al. 1988, Psychol. Rev. 95).
+# - motor_noise_k 0.08: endpoint SD proportional to the movement (signal-dependent noise,
+#   Harris & Wolpert 1998, Nature 394); 5-10 % of amplitude in reaching (van Beers,
+#   Haggard & Wolpert 2004, J. Neurophysiol. 91).
+# - peak_joint_speed_rad_s 0.45 (26 deg/s): operators learn to move under the robot's
+#   30 deg/s slew limit (thesis Table 3.1) during the familiarisation trials (3.4.2).
+# - tremor_m 0.0007 at 8-12 Hz: physiological tremor, about 0.5-1 mm at the hand (Elble &
+#   Koller 1990, "Tremor"; McAuley & Marsden 2000).
+# - lateral_noise_m 0.004: image-plane localisation of hand vs object on a monitor (design
+#   choice, a few pixels of a 640x480 head-camera image at 0.7 m).
+# - depth_gain 0.6: depth differences seen in a monocular 2D view are compressed (no stereo
+#   or motion parallax; distance compression in pictures, e.g. Loomis & Knapp 2003; thesis
+#   3.4.2: "lack of depth information in 2D visual feedback"). Design choice within 0.5-0.8.
+# - depth_noise_m 0.01: per-look noise along the ray (design choice).
+# - tracker_noise_m 0.006 per axis (about 1 cm 3D): Kinect v1 skeleton jitter (Obdrzalek et
+#   al. 2012, EMBC; Clark et al. 2012, Gait & Posture 36); rho 0.5 (design choice: the
+#   tracker's own smoothing correlates consecutive frames).
+# - tracking_loss_rate_hz 0.02, 0.2-0.8 s: occasional NITE losses (design choice).
+# Calibrated (full teleoperation only, see the module docstring): closing_threshold_m,
+# correction_gain, depth_bias_sigma_m, max_corrections.
+SUBJECTS: dict[str, Subject] = {
+    s.name: s
+    for s in (
+        # Table 3.3 full teleoperation of the can, 4/10.
+        Subject("default", depth_bias_sigma_m=0.029),
+        # Table 3.4 r = inf: 7/10, male: the most skilled.
+        Subject("subject1", correction_gain=0.85, closing_threshold_m=0.015,
+                depth_bias_sigma_m=0.012, motor_noise_k=0.06),
+        # 3/10, male.
+        Subject("subject2", correction_gain=0.7, closing_threshold_m=0.022,
+                depth_bias_sigma_m=0.036),
+        # 2/10, female.
+        Subject("subject3", stature_m=STATURE_FEMALE_M, correction_gain=0.65,
+                closing_threshold_m=0.025, depth_bias_sigma_m=0.075, reaction_time_s=0.28),
+        # 3/10, female.
+        Subject("subject4", stature_m=STATURE_FEMALE_M, correction_gain=0.7,
+                closing_threshold_m=0.022, depth_bias_sigma_m=0.038),
+        # 6/10, male.
+        Subject("subject5", correction_gain=0.8, closing_threshold_m=0.017,
+                depth_bias_sigma_m=0.013),
+    )
+}
+"""The named subjects; Table 3.4 success targets at r = inf in the comments."""
+
+TABLE_3_4_FULL_TELEOP = {"subject1": 0.7, "subject2": 0.3, "subject3": 0.2, "subject4": 0.3,
+                         "subject5": 0.6}
+"""Calibration targets: thesis Table 3.4, r = inf (full teleoperation) success rates."""
+TABLE_3_3_FULL_TELEOP_CAN = 0.4
+"""Calibration target of 'default': thesis Table 3.3, full teleoperation, can, 4/10."""
+
+
+def subject_names() -> tuple[str, ...]:
+    """All registered subject names."""
+    return tuple(SUBJECTS)
+
+
+def get_subject(name: str) -> Subject:
+    """The subject called ``name``; UnknownName lists the valid ones."""
+    if name not in SUBJECTS:
+        raise UnknownName("subject", name, list(SUBJECTS))
+    return SUBJECTS[name]

@@ -1,0 +1,94 @@
+"""The simulated operator in a kinematic closed loop (no MuJoCo)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cograsp.operator.human import (
+    DEFAULT_GOAL_WORLD,
+    FRAME_RATE_HZ,
+    SimulatedOperator,
+    human_arm_points,
+    run_reach,
+)
+from cograsp.operator.retarget import R_CHEST_TRACKER, arm_angles_from_directions
+from cograsp.operator.skeleton import Joint
+
+
+def _errors(subject: str, n: int, seed: int, **changes: float) -> list:
+    from cograsp.operator.subjects import get_subject
+
+    op = SimulatedOperator(get_subject(subject).with_(**changes), np.random.default_rng(seed))
+    return [run_reach(op) for _ in range(n)]
+
+
+def test_arm_points_invert_retargeting() -> None:
+    """The human arm's joint positions retarget back to the angles that made them."""
+    q = np.deg2rad([50.0, 20.0, 30.0, 60.0])
+    elbow, hand = human_arm_points(q, 0.33, 0.35)
+    np.testing.assert_allclose(arm_angles_from_directions(elbow, hand - elbow), q, atol=1e-9)
+
+
+def test_reach_ends_near_goal() -> None:
+    """The default operator closes the hand in every reach, a median 5 cm or less from the
+    goal (at 0.7 m from the head camera; 2 sigma of depth bias is about 6 cm)."""
+    rs = _errors("default", 6, 0)
+    assert all(r.closed_at_s is not None for r in rs)
+    assert np.median([r.error_m for r in rs]) < 0.05, [r.error_m for r in rs]
+
+
+def test_skilled_subject_is_closer() -> None:
+    """Subject 1 (7/10 in Table 3.4) ends closer to the goal than subject 3 (2/10)."""
+    e1 = np.median([r.error_m for r in _errors("subject1", 10, 1)])
+    e3 = np.median([r.error_m for r in _errors("subject3", 10, 1)])
+    assert e1 < e3, (e1, e3)
+
+
+def test_error_mostly_along_camera_ray() -> None:
+    """With depth misjudgement, the closing error lies mostly along the head-camera ray."""
+    rs = _errors("default", 12, 2)
+    along = np.median([abs(r.error_along_ray) for r in rs])
+    across = np.median([r.error_across_ray for r in rs])
+    assert along > 1.5 * across, (along, across)
+
+
+def test_no_depth_misjudgement_removes_ray_error() -> None:
+    """Without depth bias and with full depth gain, the along-ray error shrinks."""
+    biased = np.median([abs(r.error_along_ray) for r in _errors("default", 8, 3)])
+    clear = np.median([abs(r.error_along_ray) for r in _errors(
+        "default", 8, 3, depth_bias_sigma_m=0.0, depth_gain=1.0)])
+    assert clear < 0.6 * biased, (clear, biased)
+
+
+def test_reaction_delay_after_goal_step() -> None:
+    """After a goal step the operator's arm does not move before the reaction time."""
+    op = SimulatedOperator("default", np.random.default_rng(4))
+    t_step = 8.0
+    new_goal = DEFAULT_GOAL_WORLD + np.array([0.0, -0.12, 0.05])
+    r = run_reach(op, goal_steps=((t_step, new_goal),), duration_s=12.0,
+                  stop_after_close_s=1e9)
+    rt = op.subject.reaction_time_s
+    i0 = int(np.searchsorted(r.t, t_step))
+    moved = np.linalg.norm(r.q_human[i0:] - r.q_human[i0], axis=1) > 1e-6
+    t_move = r.t[i0:][np.argmax(moved)]
+    assert moved.any() and t_move >= t_step + rt - 1.0 / FRAME_RATE_HZ, (t_move, t_step + rt)
+
+
+def test_same_seed_same_trajectory() -> None:
+    """Two runs with the same seed give identical trajectories."""
+    a = run_reach(SimulatedOperator("subject2", np.random.default_rng(5)))
+    b = run_reach(SimulatedOperator("subject2", np.random.default_rng(5)))
+    np.testing.assert_array_equal(a.p_world_tool, b.p_world_tool)
+
+
+def test_skeleton_in_tracker_frame_with_noise() -> None:
+    """The skeleton's right hand lies in front of the body (toward the camera, -z) and jitters
+    by about a centimetre frame to frame."""
+    op = SimulatedOperator("default", np.random.default_rng(6))
+    frames = [op.step(k / FRAME_RATE_HZ, None)[0] for k in range(30)]
+    hands = np.array([f.position(Joint.RIGHT_HAND) for f in frames if f.arm_tracked("right")])
+    true = op.true_arm_tracker(0.0)[2]
+    jitter = np.linalg.norm(hands - true, axis=1)
+    assert 0.003 < np.median(jitter) < 0.03
+    forward_chest = R_CHEST_TRACKER.T @ np.array([1.0, 0.0, 0.0])
+    assert forward_chest[2] < 0  # the operator's forward is toward the camera
