@@ -27,7 +27,10 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     for line in summary.get("story", []):
         print(f"  {line}")
     print(f"  result: {status} after {summary['duration_s']:.2f} s of simulated time")
-    print(f"  wrote {out / 'summary.json'} and {', '.join(summary['images'])}")
+    written = [str(out / "summary.json"), *summary["images"]]
+    if "recording" in summary:
+        written.append(summary["recording"])
+    print(f"  wrote {', '.join(written)}")
     return 0 if summary["success"] else 1
 
 
@@ -65,10 +68,10 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from cograsp.bench import BENCHMARKS, run_benchmarks
+    from cograsp.benchmarks import load_all, run_benchmarks
 
     if args.list:
-        for name, b in BENCHMARKS.items():
+        for name, b in load_all().items():
             print(f"{name}: {b.description}")
         return 0
     only = [s for s in args.only.split(",") if s] if args.only else None
@@ -90,7 +93,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
 
     d = sub.add_parser("demo", help="run one scenario headless and write a summary and images")
-    d.add_argument("--scenario", default="scripted", help="scenario to run (default: scripted)")
+    d.add_argument(
+        "--scenario", default="scripted", help="scripted | teleop (default: scripted)"
+    )
     d.add_argument("--object", default="can", help="catalog object (default: can)")
     d.add_argument("--out", default="out/demo", help="output directory (default: out/demo)")
     d.add_argument("--seed", type=int, default=0)

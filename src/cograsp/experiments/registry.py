@@ -61,9 +61,23 @@ def register(exp: Experiment) -> Experiment:
     return exp
 
 
+_loaded = False
+
+
 def _load_all() -> None:
-    # Importing the modules registers their experiments.
-    from cograsp.experiments import graspability  # noqa: F401
+    """Import every experiment module of the package once (importing registers them)."""
+    global _loaded
+    if _loaded:
+        return
+    import importlib
+    import pkgutil
+
+    import cograsp.experiments as pkg
+
+    for mod in pkgutil.iter_modules(pkg.__path__):
+        if mod.name not in ("registry", "runner"):
+            importlib.import_module(f"cograsp.experiments.{mod.name}")
+    _loaded = True
 
 
 def get_experiment(exp_id: str) -> Experiment:

@@ -130,7 +130,7 @@ CATALOG: dict[str, ObjectSpec] = {
             mass=0.25,
             height=0.06,
             rgba=(0.9, 0.9, 0.85, 1),
-            grasp_class="top",
+            grasp_class="rim",
             source="Plastic/ceramic cereal bowl ~150 mm x 60 mm, ~250 g (typical)",
         ),
         ObjectSpec(
@@ -139,7 +139,7 @@ CATALOG: dict[str, ObjectSpec] = {
             mass=0.11,
             height=0.06,
             rgba=(0.9, 0.7, 0.2, 1),
-            grasp_class="side",
+            grasp_class="top",
             source="6 cm cube (thesis 3.4.3, Fig. 3.15): pine, 500 kg/m^3 x 216 cm^3 = 0.11 kg",
         ),
         ObjectSpec(

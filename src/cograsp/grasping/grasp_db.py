@@ -12,7 +12,9 @@ axis; the right thumb is on the -x side.
   shoulder toward the object, the palm faces the object; the object's axis sits in front of the
   palm at mid-palm. The pre-grasp backs off along the palm normal.
 - ``top``: the palm faces down over the object, z_tool horizontal from the shoulder toward the
-  object; fingers and thumb close over the rim. The pre-grasp is straight above.
+  object; fingers and thumb close over it. The pre-grasp is straight above.
+- ``rim``: as ``top``, over the rim nearest the shoulder (a bowl): the thumb closes outside the
+  wall, the fingers inside it.
 """
 
 from __future__ import annotations
@@ -51,7 +53,9 @@ class GraspTemplate:
 
 GRASP_CLASSES: dict[str, GraspTemplate] = {
     "side": GraspTemplate(standoff=0.006, along=0.032, height_fraction=0.5, max_height=0.07, pregrasp=0.08),
-    "top": GraspTemplate(standoff=0.01, along=0.032, height_fraction=1.0, max_height=1.0, pregrasp=0.08),
+    "top": GraspTemplate(standoff=0.01, along=0.045, height_fraction=1.0, max_height=1.0, pregrasp=0.08),
+    # a wide open object (bowl): pinch the near rim, thumb outside, fingers inside
+    "rim": GraspTemplate(standoff=0.01, along=0.05, height_fraction=1.0, max_height=1.0, pregrasp=0.08),
 }
 
 
@@ -117,7 +121,14 @@ def plan_grasp(
     else:
         y_tool = np.array([0.0, 0.0, -1.0])  # palm faces down
         x_tool = np.cross(y_tool, z_tool)
-        p = np.asarray(p_world_object, dtype=float) - z_tool * (tpl.along - PALM_CENTER_Z)
+        target = np.asarray(p_world_object, dtype=float).copy()
+        along = tpl.along - PALM_CENTER_Z
+        if obj.grasp_class == "rim":  # the near rim point, not the centre
+            c, s = np.cos(-yaw_object), np.sin(-yaw_object)
+            d_obj = np.array([c * z_tool[0] - s * z_tool[1], s * z_tool[0] + c * z_tool[1], 0.0])
+            target -= z_tool * _footprint_radius(obj, -d_obj)
+            along = tpl.along
+        p = target - z_tool * along
         p[2] = table_z + obj.height + PALM_HALF[1] + tpl.standoff
         back = np.array([0.0, 0.0, tpl.pregrasp])
     R = np.column_stack([x_tool, y_tool, z_tool])

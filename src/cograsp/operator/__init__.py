@@ -1,5 +1,5 @@
-"""cograsp.operator: the human side (thesis 2.1): skeleton input, sources, recording, retarget
-and filters. Modules append their names to ``__all__`` below."""
+"""cograsp.operator: the human side (thesis 2.1): skeleton input, sources, recording, retarget,
+filters, hand state, the glove, and the simulated operators."""
 
 from cograsp.operator.filters import (
     FILTERS,
@@ -7,6 +7,37 @@ from cograsp.operator.filters import (
     MeanFilter,
     OneEuroFilter,
     make_filter,
+)
+from cograsp.operator.glove import (
+    GESTURES,
+    NO_GESTURE,
+    FrameDecoder,
+    GestureClassifier,
+    GloveClient,
+    GloveFrame,
+    GloveServer,
+    GloveSignalModel,
+    ProbabilityFilter,
+    decode_frame,
+    encode_frame,
+)
+from cograsp.operator.hand_state import (
+    HAND_STATE_RATIO_C,
+    HandPose,
+    HandState,
+    HandStateDebouncer,
+    HandStateEstimate,
+    OperatorCloudModel,
+    classify_hand,
+    hand_state_accuracy,
+    segment_hand,
+)
+from cograsp.operator.human import (
+    OperatorObservation,
+    ReachResult,
+    SimulatedOperator,
+    human_arm_points,
+    run_reach,
 )
 from cograsp.operator.recording import (
     RecordedMessage,
@@ -44,6 +75,7 @@ from cograsp.operator.sources import (
     open_source,
     register_source,
 )
+from cograsp.operator.subjects import SUBJECTS, Subject, get_subject, subject_names
 
 __all__ = [
     # skeleton
@@ -84,4 +116,36 @@ __all__ = [
     "MeanFilter",
     "OneEuroFilter",
     "make_filter",
+    # hand state (eq. 2.1)
+    "HAND_STATE_RATIO_C",
+    "HandPose",
+    "HandState",
+    "HandStateDebouncer",
+    "HandStateEstimate",
+    "OperatorCloudModel",
+    "classify_hand",
+    "hand_state_accuracy",
+    "segment_hand",
+    # glove
+    "GESTURES",
+    "NO_GESTURE",
+    "FrameDecoder",
+    "GestureClassifier",
+    "GloveClient",
+    "GloveFrame",
+    "GloveServer",
+    "GloveSignalModel",
+    "ProbabilityFilter",
+    "decode_frame",
+    "encode_frame",
+    # simulated operators
+    "SUBJECTS",
+    "OperatorObservation",
+    "ReachResult",
+    "SimulatedOperator",
+    "Subject",
+    "get_subject",
+    "human_arm_points",
+    "run_reach",
+    "subject_names",
 ]

@@ -1,27 +1,41 @@
 """Scenarios: whole trials of the system, each a function
-``run(object_name, seed) -> (TrialResult, World, TrajectoryLog)``, in one registry.
+``run(object_name, seed, ...) -> (TrialResult, World, TrajectoryLog)``, in one registry.
 
-``scripted`` is the robot alone (foundation); later scenarios add the operator
-(``teleop``), gesture-activated autonomy (``gesture``) and IR assistance (``ir``).
+``scripted`` is the robot alone (foundation); ``teleop`` adds the simulated operator (full
+teleoperation); later scenarios add gesture-activated autonomy (``gesture``) and IR assistance
+(``ir``). Scenarios with an operator record the session (MCAP) when given a path.
 """
 
 from __future__ import annotations
 
 import json
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from cograsp.errors import UnknownName
 from cograsp.scenarios.common import TrajectoryLog, TrialResult
 from cograsp.scenarios.scripted import run_scripted
+from cograsp.scenarios.teleop import run_teleop
 from cograsp.sim.world import World
 
-__all__ = ["SCENARIOS", "TrialResult", "run_demo"]
+__all__ = ["SCENARIOS", "Scenario", "TrialResult", "run_demo"]
 
-Scenario = Callable[..., tuple[TrialResult, World, TrajectoryLog]]
 
-SCENARIOS: dict[str, Scenario] = {"scripted": run_scripted}
+@dataclass(frozen=True)
+class Scenario:
+    """run(object_name, seed=..., [recording=path]) -> (TrialResult, World, TrajectoryLog)."""
+
+    run: Callable[..., tuple[TrialResult, World, TrajectoryLog]]
+    description: str
+    records: bool = False  # accepts recording=Path (an operator session)
+
+
+SCENARIOS: dict[str, Scenario] = {
+    "scripted": Scenario(run_scripted, "the robot alone, given the object's pose"),
+    "teleop": Scenario(run_teleop, "full teleoperation by a simulated operator", records=True),
+}
 
 
 def _story(result: TrialResult, log: TrajectoryLog) -> list[str]:
@@ -36,8 +50,10 @@ def run_demo(scenario: str, object_name: str, out: Path, seed: int = 0) -> dict[
     """Run a scenario, write out/summary.json and PNGs from the head camera and a side view."""
     if scenario not in SCENARIOS:
         raise UnknownName("scenario", scenario, list(SCENARIOS))
-    result, world, log = SCENARIOS[scenario](object_name, seed=seed)
+    sc = SCENARIOS[scenario]
     out.mkdir(parents=True, exist_ok=True)
+    extra: dict[str, Any] = {"recording": out / "session.mcap"} if sc.records else {}
+    result, world, log = sc.run(object_name, seed=seed, **extra)
     images = _render_views(world, out)
     summary: dict[str, Any] = {
         **result.to_json(),
@@ -45,6 +61,8 @@ def run_demo(scenario: str, object_name: str, out: Path, seed: int = 0) -> dict[
         "events": log.events,
         "images": [str(p) for p in images],
     }
+    if sc.records:
+        summary["recording"] = str(out / "session.mcap")
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
     return summary
 

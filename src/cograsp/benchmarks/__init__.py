@@ -1,0 +1,82 @@
+"""Benchmarks of ``cograsp bench``: JSON ``{name: {"value", "unit", ...}}``.
+
+Each benchmark reports a median over repeats, its target where the issues set one, and a
+peer's figure measured in the same run where there is a peer (so ratios are side by side on
+the same machine state). Benchmarks are measurements, never assertions: the machines are
+shared and noisy.
+
+Every module of this package registers its benchmarks with :func:`register`; the package
+imports them all on first use, so a new benchmark is a new module and nothing else.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from cograsp.errors import ConfigError, UnknownName
+
+__all__ = ["BENCHMARKS", "Benchmark", "median_time", "register", "run_benchmarks"]
+
+JSON = dict[str, Any]
+
+
+@dataclass(frozen=True)
+class Benchmark:
+    """name; description; run(quick) -> {"value", "unit", ...}."""
+
+    name: str
+    description: str
+    run: Callable[[bool], JSON]
+
+
+BENCHMARKS: dict[str, Benchmark] = {}
+_loaded = False
+
+
+def register(name: str, description: str) -> Callable[[Callable[[bool], JSON]], Callable[[bool], JSON]]:
+    """Decorator: register ``fn(quick) -> JSON`` as benchmark ``name``."""
+
+    def deco(fn: Callable[[bool], JSON]) -> Callable[[bool], JSON]:
+        if name in BENCHMARKS:
+            raise ConfigError(f"benchmark {name!r} is registered twice")
+        BENCHMARKS[name] = Benchmark(name, description, fn)
+        return fn
+
+    return deco
+
+
+def load_all() -> dict[str, Benchmark]:
+    """Import every benchmark module of the package (once); return the registry."""
+    global _loaded
+    if not _loaded:
+        for mod in pkgutil.iter_modules(__path__):
+            importlib.import_module(f"{__name__}.{mod.name}")
+        _loaded = True
+    return BENCHMARKS
+
+
+def median_time(fn: Callable[[], object], repeats: int) -> tuple[float, list[float]]:
+    """Median wall time [s] of ``fn`` over ``repeats`` calls, and the samples."""
+    samples = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        samples.append(time.perf_counter() - t0)
+    return float(np.median(samples)), samples
+
+
+def run_benchmarks(only: list[str] | None = None, quick: bool = False) -> JSON:
+    """Run the named benchmarks (all when None)."""
+    load_all()
+    names = only or list(BENCHMARKS)
+    for name in names:
+        if name not in BENCHMARKS:
+            raise UnknownName("benchmark", name, list(BENCHMARKS))
+    return {name: BENCHMARKS[name].run(quick) for name in names}

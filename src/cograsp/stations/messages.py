@@ -1,0 +1,103 @@
+"""Messages from the operator station to the robot station.
+
+An :class:`OperatorCommand` is all the robot side hears from the operator: the retargeted
+shoulder/elbow angles of each arm (thesis eq. 2.2-2.11, J0..J3), the hand state of each hand
+(eq. 2.1 or the glove), the glove gesture, and whether the left hand is raised (the manual
+close override of the IR assistance, thesis 3.4.2). It crosses a link (in-process today,
+Zenoh later) as JSON; :meth:`OperatorCommand.from_json` validates every field and raises
+:class:`~cograsp.errors.InvalidMessage` naming the first bad one, so a malformed message is
+dropped without touching the robot.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from cograsp.errors import InvalidMessage
+
+__all__ = ["GESTURES", "MAX_MESSAGE_BYTES", "OperatorCommand"]
+
+GESTURES = ("start", "stop", "closed", "open")  # AcceleGlove gestures, thesis 2.1.2
+MAX_MESSAGE_BYTES = 4096
+SIDES = ("right", "left")
+
+
+@dataclass(frozen=True)
+class OperatorCommand:
+    """One operator frame, 30 Hz (thesis 3.2).
+
+    t: operator-station time [s]; seq: frame counter. q_arm[side]: (J0, J1, J2, J3) [rad] in
+    the robot's convention, or None when that arm is not tracked. hand_closed[side]: True,
+    False, or None when unknown. gesture: a glove gesture or None.
+    """
+
+    t: float
+    seq: int
+    q_arm: dict[str, tuple[float, float, float, float] | None] = field(default_factory=dict)
+    hand_closed: dict[str, bool | None] = field(default_factory=dict)
+    left_hand_raised: bool = False
+    gesture: str | None = None
+
+    def to_json(self) -> str:
+        return json.dumps(
+            {
+                "t": self.t,
+                "seq": self.seq,
+                "q_arm": {s: (list(q) if q is not None else None) for s, q in self.q_arm.items()},
+                "hand_closed": self.hand_closed,
+                "left_hand_raised": self.left_hand_raised,
+                "gesture": self.gesture,
+            }
+        )
+
+    @classmethod
+    def from_json(cls, text: str | bytes) -> OperatorCommand:
+        """Parse and validate; InvalidMessage names the first field that is wrong."""
+        if len(text) > MAX_MESSAGE_BYTES:
+            raise InvalidMessage(f"operator command of {len(text)} bytes exceeds {MAX_MESSAGE_BYTES}")
+        try:
+            raw = json.loads(text)
+        except (ValueError, UnicodeDecodeError) as exc:
+            raise InvalidMessage(f"operator command is not JSON: {exc}") from None
+        if not isinstance(raw, dict):
+            raise InvalidMessage("operator command must be a JSON object")
+        return cls.from_dict(raw)
+
+    @classmethod
+    def from_dict(cls, raw: dict[str, Any]) -> OperatorCommand:
+        t = raw.get("t")
+        if not isinstance(t, int | float) or isinstance(t, bool) or not math.isfinite(t):
+            raise InvalidMessage(f"field 't' must be a finite number, got {t!r}")
+        seq = raw.get("seq")
+        if not isinstance(seq, int) or isinstance(seq, bool) or seq < 0:
+            raise InvalidMessage(f"field 'seq' must be a non-negative integer, got {seq!r}")
+        q_arm: dict[str, tuple[float, float, float, float] | None] = {}
+        for side, q in (raw.get("q_arm") or {}).items():
+            if side not in SIDES:
+                raise InvalidMessage(f"field 'q_arm' has unknown side {side!r}; use right or left")
+            if q is None:
+                q_arm[side] = None
+                continue
+            if not isinstance(q, list) or len(q) != 4:
+                raise InvalidMessage(f"field 'q_arm.{side}' must be 4 angles or null, got {q!r}")
+            vals = []
+            for k, v in enumerate(q):
+                if not isinstance(v, int | float) or isinstance(v, bool) or not math.isfinite(v):
+                    raise InvalidMessage(f"field 'q_arm.{side}[{k}]' must be a finite angle, got {v!r}")
+                vals.append(float(v))
+            q_arm[side] = (vals[0], vals[1], vals[2], vals[3])
+        hand: dict[str, bool | None] = {}
+        for side, h in (raw.get("hand_closed") or {}).items():
+            if side not in SIDES or not (h is None or isinstance(h, bool)):
+                raise InvalidMessage(f"field 'hand_closed.{side}' must be true, false or null")
+            hand[side] = h
+        raised = raw.get("left_hand_raised", False)
+        if not isinstance(raised, bool):
+            raise InvalidMessage(f"field 'left_hand_raised' must be a boolean, got {raised!r}")
+        gesture = raw.get("gesture")
+        if gesture is not None and gesture not in GESTURES:
+            raise InvalidMessage(f"field 'gesture' must be one of {', '.join(GESTURES)} or null")
+        return cls(float(t), seq, q_arm, hand, raised, gesture)
