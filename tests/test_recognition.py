@@ -1,0 +1,199 @@
+"""Tests of cograsp.perception.recognition: 2D ICP against model footprints (eq. 2.16-2.17)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from cograsp.errors import UnknownName
+from cograsp.perception.clusters import Cluster
+from cograsp.perception.recognition import (
+    ModelDatabase,
+    RecognitionConfig,
+    recognise,
+    sample_spec_surface,
+)
+
+# --- a local stand-in of cograsp.grasping.catalog (same shape: name, height, parts) ---------
+
+
+@dataclass(frozen=True)
+class Part:
+    kind: str
+    size: tuple[float, ...]
+    pos: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    quat_wxyz: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    name: str
+    height: float
+    parts: tuple[Part, ...]
+
+
+def _cylinder(name: str, radius: float, height: float) -> ObjectSpec:
+    return ObjectSpec(name, height, (Part("cylinder", (radius, height / 2), (0, 0, height / 2)),))
+
+
+def _box(name: str, hx: float, hy: float, height: float) -> ObjectSpec:
+    return ObjectSpec(name, height, (Part("box", (hx, hy, height / 2), (0, 0, height / 2)),))
+
+
+CAN = _cylinder("can", 0.033, 0.122)
+TAPE = _cylinder("tape", 0.058, 0.048)
+BOTTLE = ObjectSpec(
+    "plastic_bottle",
+    0.21,
+    (
+        Part("cylinder", (0.036, 0.075), (0, 0, 0.075)),
+        Part("cylinder", (0.014, 0.03), (0, 0, 0.18)),
+    ),
+)
+CRACKER = _box("cracker_box", 0.08, 0.03, 0.21)
+SUGAR = _box("sugar_box", 0.045, 0.019, 0.176)
+SQUARE = _box("square_box", 0.04, 0.04, 0.09)
+KNOWN = (CAN, TAPE, BOTTLE, CRACKER, SUGAR, SQUARE)
+
+BALL = ObjectSpec("ball", 0.12, (Part("sphere", (0.06,), (0, 0, 0.06)),))  # can-high
+BIG_CAN = _cylinder("big_can", 0.05, 0.122)
+WIDE_BOX = _box("wide_box", 0.1, 0.1, 0.21)  # cracker-high
+UNKNOWN = (BALL, BIG_CAN, WIDE_BOX)
+
+# table frame: camera 0.8 m back and 0.8 m up, looking down at ~45 deg at the origin
+CAMERA = np.array([0.8, 0.0, 0.8])
+MIN_HEIGHT = RecognitionConfig().min_height_m
+
+
+def visible_cluster(
+    spec: ObjectSpec, x: float, y: float, yaw: float, rng: np.random.Generator
+) -> Cluster:
+    """What the camera sees of an object: its surface facing the camera (incidence < 75 deg),
+    above the table cut, with Kinect-like noise along the viewing ray (c z^2 + quantisation)."""
+    points, normals = sample_spec_surface(spec, 0.003)
+    c, s = math.cos(yaw), math.sin(yaw)
+    R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    p, n = points @ R.T + [x, y, 0.0], normals @ R.T
+    ray = CAMERA - p
+    dist = np.linalg.norm(ray, axis=1)
+    keep = (np.einsum("ij,ij->i", n, ray) / dist > math.cos(math.radians(75))) & (
+        p[:, 2] > MIN_HEIGHT
+    )
+    p, ray, dist = p[keep], ray[keep], dist[keep]
+    sigma = 1.425e-3 * dist**2 + 0.8e-3 * dist**2  # Gaussian + quantisation (~ q / sqrt 12)
+    p = p + (rng.normal(0.0, 1.0, len(p)) * sigma / dist)[:, None] * ray
+    p = p[p[:, 2] > MIN_HEIGHT]
+    return Cluster(
+        points=p, indices=np.arange(len(p)), centroid=p.mean(axis=0), height=float(p[:, 2].max())
+    )
+
+
+@pytest.fixture(scope="module")
+def database() -> ModelDatabase:
+    return ModelDatabase.from_specs(KNOWN)
+
+
+def test_database_from_specs_finds_symmetries(database: ModelDatabase) -> None:
+    """Cylinders have no yaw, a rectangular box period pi, a square one pi/2."""
+    assert database.names == tuple(s.name for s in KNOWN)
+    assert database["can"].yaw_period == 0.0 and not database["can"].yaw_defined
+    assert database["plastic_bottle"].yaw_period == 0.0
+    assert database["cracker_box"].yaw_period == pytest.approx(math.pi)
+    assert database["square_box"].yaw_period == pytest.approx(math.pi / 2)
+    assert ModelDatabase.from_specs({s.name: s for s in (CAN, TAPE)}).names == ("can", "tape")
+
+
+def test_random_placements_are_identified(database: ModelDatabase) -> None:
+    """>= 95 % correct IDs over random poses; error <= 1 cm and <= 5 deg (non-symmetric)."""
+    rng = np.random.default_rng(0)
+    trials, correct, pos, yaw = 60, 0, [], []
+    for i in range(trials):
+        spec = KNOWN[i % len(KNOWN)]
+        x, y, true_yaw = rng.uniform(-0.2, 0.2), rng.uniform(-0.25, 0.25), rng.uniform(-3.2, 3.2)
+        match = recognise(visible_cluster(spec, x, y, true_yaw, rng), database, CAMERA)
+        if match is None or match.name != spec.name:
+            continue
+        correct += 1
+        pos.append(math.hypot(match.p_table_object[0] - x, match.p_table_object[1] - y))
+        if match.yaw_defined:
+            period = match.yaw_period
+            yaw.append(abs((match.yaw - true_yaw + period / 2) % period - period / 2))
+    print(
+        f"\nIDs {correct}/{trials}, position error max {max(pos) * 1e3:.1f} mm, "
+        f"yaw error max {math.degrees(max(yaw)):.2f} deg"
+    )
+    assert correct >= 0.95 * trials
+    assert max(pos) <= 0.01
+    assert max(yaw) <= math.radians(5.0)
+
+
+@pytest.mark.parametrize("spec", UNKNOWN, ids=lambda s: s.name)
+def test_unknown_shapes_are_dropped(database: ModelDatabase, spec: ObjectSpec) -> None:
+    """A ball and a wide can (a can's height) and a wide box (a cracker box's) match nothing."""
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        cluster = visible_cluster(spec, rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), 0.3, rng)
+        assert recognise(cluster, database, CAMERA) is None
+
+
+def test_symmetric_object_reports_zero_yaw(database: ModelDatabase) -> None:
+    """A can's yaw is undefined: reported as 0 with yaw_period 0."""
+    match = recognise(
+        visible_cluster(CAN, 0.05, -0.1, 1.0, np.random.default_rng(2)), database, CAMERA
+    )
+    assert match is not None and match.name == "can"
+    assert match.yaw == 0.0 and not match.yaw_defined
+    np.testing.assert_allclose(match.T_table_object[:3, :3], np.eye(3))
+
+
+def test_box_yaw_is_wrapped_into_its_period(database: ModelDatabase) -> None:
+    """A box turned by 170 deg is reported at -10 deg (period pi)."""
+    rng = np.random.default_rng(3)
+    match = recognise(visible_cluster(SUGAR, 0.0, 0.1, math.radians(170), rng), database, CAMERA)
+    assert match is not None and match.name == "sugar_box"
+    assert math.degrees(match.yaw) == pytest.approx(-10.0, abs=3.0)
+    assert -math.pi / 2 <= match.yaw < math.pi / 2
+
+
+def test_surface_samples_lie_on_the_parts() -> None:
+    """Cylinder samples are on its side or caps; overlapping parts keep no inner samples."""
+    points, normals = sample_spec_surface(CAN, 0.004)
+    r = np.hypot(points[:, 0], points[:, 1])
+    on_side = np.isclose(r, 0.033)
+    on_cap = np.isclose(points[:, 2], 0.0) | np.isclose(points[:, 2], 0.122)
+    assert np.all(on_side | (on_cap & (r <= 0.033 + 1e-9)))
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0)
+    overlap = ObjectSpec(
+        "l_shape",
+        0.1,
+        (
+            Part("box", (0.05, 0.02, 0.05), (0, 0, 0.05)),
+            Part("box", (0.02, 0.05, 0.05), (0, 0, 0.05)),
+        ),
+    )
+    points, _ = sample_spec_surface(overlap, 0.004)
+    inside_first = np.all(
+        np.abs(points - [0, 0, 0.05]) < np.array([0.05, 0.02, 0.05]) - 0.002, axis=1
+    )
+    inside_second = np.all(
+        np.abs(points - [0, 0, 0.05]) < np.array([0.02, 0.05, 0.05]) - 0.002, axis=1
+    )
+    assert not inside_first.any() and not inside_second.any()
+
+
+def test_unknown_part_kind_and_name_raise(database: ModelDatabase) -> None:
+    """A part kind or object name that does not exist raises UnknownName listing the choices."""
+    with pytest.raises(UnknownName, match="box"):
+        sample_spec_surface(ObjectSpec("odd", 0.1, (Part("torus", (0.1, 0.02)),)))
+    with pytest.raises(UnknownName, match="can"):
+        database["teapot"]
+
+
+def test_database_from_the_catalog() -> None:
+    """When the lead's catalog exists, every entry becomes a model."""
+    catalog = pytest.importorskip("cograsp.grasping.catalog")
+    database = ModelDatabase.from_catalog()
+    assert set(database.names) == {spec.name for spec in catalog.CATALOG.values()}
