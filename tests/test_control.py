@@ -44,7 +44,8 @@ def test_without_gravity_term_the_arm_sags() -> None:
     robot = SimRobot(world)
     q0 = world.data.qpos[world.arms["right"].qpos].copy()
     # Zero the integral and gravity terms: a plain PD.
-    robot.pid = JointPID(PIDGains(K=robot.pid.gains.K, D=robot.pid.gains.D, I=(0.0,) * 16))
+    g = robot.pid.gains
+    robot.pid = JointPID(PIDGains(K=g.K, D=g.D, I=(0.0,) * len(g.K)))
     robot_tick = robot.tick
 
     def tick_without_gravity() -> None:

@@ -25,11 +25,14 @@ from cograsp.errors import ConfigError
 __all__ = [
     "ARM_GAINS",
     "GRASP_TORQUE",
+    "HAND_GAINS",
     "HandController",
     "HandMode",
+    "HandSetpoint",
     "JointPID",
     "PIDGains",
     "TORSO_GAINS",
+    "apply_torque_mode",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -76,7 +79,11 @@ class JointPID:
         self._K = np.array(self.gains.K)
         self._D = np.array(self.gains.D)
         self._I = np.array(self.gains.I)
-        self.integral = np.zeros(len(self.gains.K))
+        n = len(self.gains.K)
+        self.integral = np.zeros(n)
+        self._e = np.empty(n)  # scratch buffers: the control tick allocates nothing
+        self._tau = np.empty(n)
+        self._tmp = np.empty(n)
 
     def reset(self) -> None:
         """Clear the integral term."""
@@ -91,10 +98,24 @@ class JointPID:
         gravity: FloatArray,
         dt: float,
     ) -> FloatArray:
-        """Joint torques [N m], shape (n,): eq. 3.2 with G = ``gravity``."""
-        e = q_des - q
-        self.integral = np.clip(self.integral + e * dt, -self.gains.i_limit, self.gains.i_limit)
-        return self._K * e + self._D * (qd_des - qd) + self._I * self.integral + gravity
+        """Joint torques [N m], shape (n,): eq. 3.2 with G = ``gravity``.
+
+        The returned array is a buffer reused by the next call: copy it to keep it.
+        """
+        e, tau, tmp, acc = self._e, self._tau, self._tmp, self.integral
+        np.subtract(q_des, q, out=e)
+        np.multiply(e, dt, out=tmp)
+        acc += tmp
+        lim = self.gains.i_limit
+        np.clip(acc, -lim, lim, out=acc)
+        np.multiply(self._K, e, out=tau)
+        np.subtract(qd_des, qd, out=tmp)
+        tmp *= self._D
+        tau += tmp
+        np.multiply(self._I, acc, out=tmp)
+        tau += tmp
+        tau += gravity
+        return tau
 
 
 class HandMode(Enum):
@@ -107,6 +128,27 @@ class HandMode(Enum):
 # Tendon-motor position gains (shaft radians): stiff enough to hold a preshape.
 HAND_KP = (0.6, 0.15, 0.15, 0.15, 0.15)  # N m / rad: J0 (thumb roll, joint), J1-J4 (tendons)
 HAND_KD = (0.02, 0.004, 0.004, 0.004, 0.004)
+HAND_GAINS = PIDGains(K=HAND_KP, D=HAND_KD, I=(0.0,) * 5)
+"""The hand's position mode is eq. 3.2 without the integral term (tendon position control)."""
+
+TORQUE_MODE_ACTUATORS = np.array([False, True, True, True, True])
+"""In torque mode J1-J4 (thumb flexion and the three fingers) are torque controlled; J0 (the
+thumb roll) keeps its posture (thesis 3.1)."""
+
+
+def apply_torque_mode(tau: FloatArray, gravity: FloatArray, mask: FloatArray, torque: FloatArray) -> None:
+    """Eq. 3.3 in place: ``tau = tau_d + G`` where ``mask`` is set, eq. 3.2's tau elsewhere."""
+    np.copyto(tau, torque + gravity, where=mask)
+
+
+@dataclass(frozen=True)
+class HandSetpoint:
+    """What the hand controller asks of its five actuators: position targets, which actuators
+    are torque controlled, and their torque tau_d [N m]."""
+
+    target: FloatArray
+    torque_mode: FloatArray  # (5,) bool
+    torque: FloatArray
 
 
 @dataclass
@@ -114,7 +156,8 @@ class HandController:
     """Preshape, close by torque, and open: thesis 3.1's grasping strategy for one hand.
 
     Actuator order: J0 thumb roll [rad of the roll joint], J1 thumb flexion, J2 index,
-    J3 middle, J4 ring [rad of tendon travel].
+    J3 middle, J4 ring [rad of tendon travel]. The controller only decides set-points;
+    :meth:`torque` (or a vectorised caller) turns them into torques with eq. 3.2 / 3.3.
     """
 
     grasp_torque: float = GRASP_TORQUE
@@ -124,8 +167,7 @@ class HandController:
     def __post_init__(self) -> None:
         if not (0.0 < self.grasp_torque <= 0.5):
             raise ConfigError(f"grasp torque must be in (0, 0.5] N m, got {self.grasp_torque}")
-        self._kp = np.array(HAND_KP)
-        self._kd = np.array(HAND_KD)
+        self._pid = JointPID(HAND_GAINS)
 
     def preshape(self, target: FloatArray) -> None:
         """Joint-angle control toward ``target`` (5,)."""
@@ -142,9 +184,14 @@ class HandController:
         self.mode = HandMode.POSITION
         self.target = np.zeros(5)
 
+    def setpoint(self) -> HandSetpoint:
+        """The current set-points of the five actuators."""
+        torque_mode = TORQUE_MODE_ACTUATORS & (self.mode is HandMode.TORQUE)
+        return HandSetpoint(self.target.copy(), torque_mode, np.full(5, self.grasp_torque))
+
     def torque(self, pos: FloatArray, vel: FloatArray, gravity: FloatArray) -> FloatArray:
         """Actuator torques (5,) from actuator positions/velocities and gravity terms."""
-        tau = self._kp * (self.target - pos) - self._kd * vel + gravity
-        if self.mode is HandMode.TORQUE:
-            tau[1:] = self.grasp_torque + gravity[1:]
+        sp = self.setpoint()
+        tau = self._pid.torque(pos, vel, sp.target, np.zeros(5), gravity, 0.0).copy()
+        apply_torque_mode(tau, gravity, sp.torque_mode, sp.torque)
         return tau

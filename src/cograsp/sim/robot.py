@@ -14,7 +14,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cograsp.errors import ConfigError
-from cograsp.robot.control import ARM_GAINS, TORSO_GAINS, HandController, JointPID, PIDGains
+from cograsp.robot.control import (
+    ARM_GAINS,
+    HAND_GAINS,
+    TORSO_GAINS,
+    HandController,
+    JointPID,
+    PIDGains,
+    apply_torque_mode,
+)
 from cograsp.robot.interface import HandCommand, RobotState
 from cograsp.robot.kinematics import Side
 from cograsp.robot.limits import (
@@ -71,38 +79,63 @@ class SimRobot:
         self._rate = np.concatenate(
             [np.full(2, np.deg2rad(torso_slew_rate_deg_s)), np.full(14, np.deg2rad(slew_rate_deg_s))]
         )
-        gains = PIDGains(
-            K=TORSO_GAINS.K + ARM_GAINS.K * 2,
-            D=TORSO_GAINS.D + ARM_GAINS.D * 2,
-            I=TORSO_GAINS.I + ARM_GAINS.I * 2,
-            i_limit=TORSO_GAINS.i_limit,
-        )
-        self.pid = JointPID(gains)
+        m = w.model
+        # All actuators in MuJoCo's order. Joint and tendon actuators alike report their
+        # position and velocity in data.actuator_length / actuator_velocity, so one PID over
+        # every actuator is eq. 3.2 for arms, torso and the hands' position mode.
+        self._joint_act = np.concatenate(
+            [w.torso_actuators, w.arms["right"].actuators, w.arms["left"].actuators]
+        )  # actuator ids of the 16 slewed joints, in goal order
+        self._hand_act = {side: w.arms[side].hand_actuators for side in SIDES}
+        K, D, I = np.zeros(m.nu), np.zeros(m.nu), np.zeros(m.nu)
+        for ids, g in (
+            (w.torso_actuators, TORSO_GAINS),
+            (w.arms["right"].actuators, ARM_GAINS),
+            (w.arms["left"].actuators, ARM_GAINS),
+            (self._hand_act["right"], HAND_GAINS),
+            (self._hand_act["left"], HAND_GAINS),
+        ):
+            K[ids], D[ids], I[ids] = g.K, g.D, g.I
+        self.pid = JointPID(PIDGains(tuple(K), tuple(D), tuple(I), i_limit=TORSO_GAINS.i_limit))
         self.hands = {side: HandController() for side in SIDES}
         self.hand_command = {side: HandCommand.OPEN for side in SIDES}
         self._qpos = np.concatenate([w.torso_qpos[:2], w.arms["right"].qpos, w.arms["left"].qpos])
-        self._dof = np.concatenate([w.torso_dof[:2], w.arms["right"].dof, w.arms["left"].dof])
-        self._act = np.concatenate(
-            [w.torso_actuators, w.arms["right"].actuators, w.arms["left"].actuators]
-        )
-        self._slave_dof = int(w.torso_dof[2])
-        self._hand_act = {side: w.arms[side].hand_actuators for side in SIDES}
-        # Least-squares actuator force that cancels the bias forces on each hand actuator's
-        # dofs: one row per actuator, applied to qfrc_bias (eq. 3.3's G for the hand).
-        self._hand_gravity = {side: self._hand_gravity_matrix(side) for side in SIDES}
-        self._lo = w.model.actuator_ctrlrange[:, 0].copy()
-        self._hi = w.model.actuator_ctrlrange[:, 1].copy()
+        self._gravity = self._gravity_matrix()
+        self._lo = m.actuator_ctrlrange[:, 0].copy()
+        self._hi = m.actuator_ctrlrange[:, 1].copy()
+        self._target = np.zeros(m.nu)  # per-actuator position targets
+        self._qd_des = np.zeros(m.nu)
+        self._torque_mode = np.zeros(m.nu, dtype=bool)
+        self._torque_sp = np.zeros(m.nu)
         self.goal = np.zeros(16)
         self._prev_target = np.zeros(16)
         self.hold_current()
 
-    def _hand_gravity_matrix(self, side: Side) -> FloatArray:
-        w = self.world
-        G = np.zeros((5, w.model.nv))
-        for k, dofs in enumerate(w.arms[side].hand_dofs):
-            coef = 1.0 if k == 0 else TENDON_RATIO
-            G[k, dofs] = 1.0 / (coef * len(dofs))
+    def _gravity_matrix(self) -> FloatArray:
+        """(nu, nv): each actuator's share of qfrc_bias, the G of eq. 3.2 / 3.3.
+
+        A joint motor takes its joint's bias force (the torso pitch also carries the slave
+        pitch's); a tendon motor the least-squares force that cancels the bias on its joints.
+        """
+        w, m = self.world, self.world.model
+        G = np.zeros((m.nu, m.nv))
+        for side in SIDES:
+            for a, dof in zip(w.arms[side].actuators, w.arms[side].dof, strict=True):
+                G[a, dof] = 1.0
+            for k, dofs in enumerate(w.arms[side].hand_dofs):
+                coef = 1.0 if k == 0 else TENDON_RATIO
+                G[w.arms[side].hand_actuators[k], dofs] = 1.0 / (coef * len(dofs))
+        G[w.torso_actuators[0], w.torso_dof[0]] = 1.0
+        G[w.torso_actuators[1], w.torso_dof[1]] = 1.0
+        G[w.torso_actuators[1], w.torso_dof[2]] = 1.0  # the slave pitch's load
         return G
+
+    def _update_hand_setpoints(self, side: Side) -> None:
+        sp = self.hands[side].setpoint()
+        ids = self._hand_act[side]
+        self._target[ids] = sp.target
+        self._torque_mode[ids] = sp.torque_mode
+        self._torque_sp[ids] = sp.torque
 
     # --- RobotInterface -------------------------------------------------------------------
     def state(self) -> RobotState:
@@ -141,6 +174,7 @@ class SimRobot:
             held[0] = pos[0]
             hand.close(held)
         self.hand_command[side] = command
+        self._update_hand_setpoints(side)
 
     # --- control loop ------------------------------------------------------------------------
     def hold_current(self) -> None:
@@ -150,6 +184,8 @@ class SimRobot:
         self.goal = self.limiter.current.copy()
         self._prev_target = self.goal.copy()
         self.pid.reset()
+        for side in SIDES:
+            self._update_hand_setpoints(side)
 
     def goal_of(self, part: str) -> FloatArray:
         """The current goal of 'torso', 'right' or 'left' [rad]."""
@@ -160,31 +196,27 @@ class SimRobot:
         w = self.world
         d = w.data
         dt = w.model.opt.timestep
+        prev = self._prev_target
         target = self._slew(dt)
-        qd_des = (target - self._prev_target) / dt
         self._prev_target = target
-        bias = d.qfrc_bias
-        gravity = bias[self._dof]
-        gravity[1] += bias[self._slave_dof]  # the slave pitch's load is carried by the pitch
-        ctrl = d.ctrl
-        ctrl[self._act] = self.pid.torque(
-            d.qpos[self._qpos], d.qvel[self._dof], target, qd_des, gravity, dt
+        self._target[self._joint_act] = target
+        self._qd_des[self._joint_act] = (target - prev) / dt
+        gravity = self._gravity @ d.qfrc_bias
+        tau = self.pid.torque(
+            d.actuator_length, d.actuator_velocity, self._target, self._qd_des, gravity, dt
         )
-        length, velocity = d.actuator_length, d.actuator_velocity
-        for side in SIDES:
-            ids = self._hand_act[side]
-            ctrl[ids] = self.hands[side].torque(
-                length[ids], velocity[ids], self._hand_gravity[side] @ bias
-            )
-        np.minimum(np.maximum(ctrl, self._lo, out=ctrl), self._hi, out=ctrl)
+        apply_torque_mode(tau, gravity, self._torque_mode, self._torque_sp)
+        np.minimum(np.maximum(tau, self._lo, out=tau), self._hi, out=d.ctrl)
 
     def _slew(self, dt: float) -> FloatArray:
         """Per-joint slew-rate limit (arms and torso differ) and clip into the limits."""
         lim = self.limiter
         step = self._rate * dt
-        cur = lim.current + np.minimum(np.maximum(self.goal - lim.current, -step), step)
-        lim.current = np.minimum(np.maximum(cur, lim.limits.lower), lim.limits.upper)
-        return lim.current
+        cur = np.minimum(np.maximum(self.goal - lim.current, -step), step)
+        cur += lim.current
+        np.minimum(np.maximum(cur, lim.limits.lower, out=cur), lim.limits.upper, out=cur)
+        lim.current = cur
+        return cur
 
     def run(self, seconds: float) -> None:
         """Run control and physics for ``seconds`` of simulated time."""

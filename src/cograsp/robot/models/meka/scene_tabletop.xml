@@ -18,20 +18,28 @@
     <material name="table" rgba="0.62 0.5 0.38 1"/>
   </asset>
 
+  <!-- Contact bits: robot geoms contype 2 / conaffinity 1, objects 1 / 3. The floor and the
+       table's support plane collide with objects only (4 / 1), the table's box and legs with
+       the robot only (8 / 2): objects rest on an analytic plane (cheap cylinder-plane and
+       box-plane contacts) while the robot still bumps into the real table. -->
   <default>
     <default class="world">
-      <geom contype="1" conaffinity="3" condim="4" friction="0.8 0.02 0.001"/>
+      <geom contype="8" conaffinity="2" condim="4" friction="0.8 0.02 0.001"/>
+    </default>
+    <default class="support">
+      <geom contype="4" conaffinity="1" condim="4" friction="0.8 0.02 0.001" group="5" rgba="0 0 0 0"/>
     </default>
   </default>
 
   <worldbody>
     <light name="top" pos="0.5 0 2.5" dir="0 0 -1" diffuse="0.7 0.7 0.7" castshadow="false"/>
     <light name="front" pos="1.8 -0.8 1.8" dir="-0.7 0.4 -0.5" diffuse="0.3 0.3 0.3" castshadow="false"/>
-    <geom name="floor" class="world" type="plane" size="0 0 0.05" material="floor"/>
+    <geom name="floor" class="support" type="plane" size="0 0 0.05" material="floor" group="0"/>
     <!-- Table: top surface at z = 0.70 m (a standard desk height), front edge 0.22 m ahead of
          the robot, 0.8 x 1.2 m. -->
     <body name="table" pos="0.62 0 0.675">
       <geom name="table_top" class="world" type="box" size="0.4 0.6 0.025" material="table"/>
+      <geom name="table_support" class="support" type="plane" size="0.4 0.6 0.01" pos="0 0 0.025"/>
       <geom class="world" type="box" size="0.02 0.02 0.3375" pos="0.36 0.56 -0.3625" material="table"/>
       <geom class="world" type="box" size="0.02 0.02 0.3375" pos="0.36 -0.56 -0.3625" material="table"/>
       <geom class="world" type="box" size="0.02 0.02 0.3375" pos="-0.36 0.56 -0.3625" material="table"/>
