@@ -1,0 +1,1125 @@
+"""Analytic inverse kinematics of the 7-DOF Meka A2 arm, J2 free, with a torso fallback.
+
+Thesis section 2.2.2 ("Deciding How to Grasp"): the thesis generated an OpenRAVE ikfast solver
+with J2 (humeral rotation) as the free angle, iterated the free angle, checked the joint
+limits, chose the solution closest to the current joints, and bent and rotated the torso when
+the arm alone could not reach. This module does the same in closed form.
+
+Geometry (modified DH, :mod:`cograsp.robot.kinematics`, theta_i = offset_i + q_i): J0 and J1
+axes meet at the shoulder point S; J2 is offset from S by a2 (0.03175 m) and the elbow by a3
+(-0.00502 m); J4, J5, J6 meet at the wrist centre W (a spherical wrist), d_tool = 0.04414 m
+behind the tool origin along tool z. For a fixed J2 the position of W gives, exactly:
+
+1. |W - S|^2, which depends on J2 and J3 only and is *linear* in (sin th3, cos th3) with the
+   offsets included::
+
+       -2 d4 (a3 + a2 cos th2) sin th3 + 2 d2 d4 cos th3
+           = |W - S|^2 - a2^2 - a3^2 - d2^2 - d4^2 - 2 a2 a3 cos th2
+
+   so th3 has two closed-form solutions (no law-of-cosines approximation of the offsets);
+2. th1 from one component of the rotated target (sin th1 p_x + cos th1 p_y = t_z), two
+   solutions; th0 from the other two components by atan2;
+3. th4, th5, th6 from the wrist rotation R_03^T R_target (two branches, th5 and -th5); the
+   wrist singularity (th5 = 0 or 180 deg, i.e. J5 = -+90 deg) lies outside every limit profile.
+
+So each J2 gives up to 8 solutions. :func:`solve_arm` sweeps J2 over its range: one
+vectorised closed-form evaluation of a coarse grid (which includes the current J2), then a
+plain-float 1-D search along the best branch (parabolic steps; where the branch ends at a fold,
+where two J1 or two J3 solutions meet and the joints move like the square root of the distance
+to it, the fold is located exactly and the partner branch searched as well). It keeps the
+solutions inside the joint-limit profile, picks the one closest to the current joints in a
+weighted joint distance, and verifies it by forward kinematics. :func:`solve_with_torso`
+searches torso yaw and pitch (the T2 torso, :func:`cograsp.robot.kinematics.fk_chest`),
+smallest torso motion first, when the arm alone cannot reach.
+
+The left arm mirrors the right: its DH table flips d0 and a2 and its DH angles are
+offset + ARM_JOINT_SIGN * q (:func:`cograsp.robot.kinematics.arm_frames`); the solver works in
+DH angles and maps limits, current joints and answers through the signs.
+
+Cost: numpy's per-call overhead, not arithmetic, dominates at these sizes, so the sweep is one
+pass of flat same-shape arrays, joint-major (reductions over joints run along the outer axis),
+and everything after it is plain float math. About 0.3-0.5 ms per solve on a shared 2-core
+machine (``cograsp.robot.ik_mink.compare_on_random_targets``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cograsp.errors import ConfigError, IKInfeasible
+from cograsp.robot import kinematics
+from cograsp.robot.kinematics import Side
+from cograsp.robot.limits import JointLimits, arm_limits, torso_limits
+
+__all__ = [
+    "DEFAULT_FREE_SAMPLES",
+    "IKSolution",
+    "ORIENTATION_TOLERANCE",
+    "POSITION_TOLERANCE",
+    "WholeBodyIKSolution",
+    "arm_candidates",
+    "fk_arm_batch",
+    "fk_chest_batch",
+    "pose_error",
+    "solve_arm",
+    "solve_with_torso",
+]
+
+FloatArray = NDArray[np.float64]
+
+DEFAULT_FREE_SAMPLES = 48
+"""Coarse J2 grid size: 48 samples over the calibrated 170.4 deg range, a 3.6 deg step."""
+FALLBACK_FACTOR = 8
+"""When the coarse grid finds nothing, sweep once more with this many times the samples: a
+narrow feasible J2 window can fall between coarse samples."""
+
+POSITION_TOLERANCE = 1e-6
+"""FK check of a returned solution: position error [m] above this rejects it."""
+ORIENTATION_TOLERANCE = 1e-6
+"""FK check of a returned solution: orientation error [rad] above this rejects it."""
+_LIMIT_TOL = 1e-9
+"""Joint-limit tolerance [rad] (as JointLimits.contains)."""
+
+_TWO_PI = 2.0 * math.pi
+_ONES7 = np.ones(7)
+_ONES7.setflags(write=False)
+
+
+# --------------------------------------------------------------------------------------------
+# results
+
+
+@dataclass(frozen=True)
+class IKSolution:
+    """An arm IK solution.
+
+    q: (7,) joint angles J0..J6 [rad], within the limit profile.
+    position_error: |p_fk - p_target| [m]; orientation_error: rotation angle between
+    R_fk and R_target [rad] (both from an FK check of q).
+    distance: weighted joint distance sqrt(sum w_i (q_i - q_current_i)^2) [rad].
+    free_angle: the J2 value [rad] the solution was found at (= q[2]).
+    n_candidates: number of within-limit solutions the sweep found (all J2 samples, branches).
+    """
+
+    q: FloatArray
+    position_error: float
+    orientation_error: float
+    distance: float
+    free_angle: float
+    n_candidates: int
+
+
+@dataclass(frozen=True)
+class WholeBodyIKSolution:
+    """A torso-plus-arm IK solution.
+
+    q_torso: (2,) torso yaw and pitch [rad] (the slave pitch follows the pitch 1:1).
+    q_arm: (7,) arm joints [rad]. arm: the arm solution in the arm base frame at q_torso.
+    torso_motion: weighted distance of q_torso from the current torso angles [rad].
+    """
+
+    q_torso: FloatArray
+    q_arm: FloatArray
+    arm: IKSolution
+    torso_motion: float
+
+
+# --------------------------------------------------------------------------------------------
+# geometry
+
+
+class _ArmGeometry(NamedTuple):
+    """The DH constants the closed form needs, for one side."""
+
+    rows: tuple[kinematics.DHRow, ...]
+    d0: float  # shoulder offset along the base y axis (sign gives the side) [m]
+    a2: float  # humeral offset [m]
+    d2: float  # upper-arm length [m]
+    a3: float  # elbow offset [m]
+    d4: float  # forearm length [m]
+    d_tool: float  # wrist centre -> tool origin along tool z [m]
+    offsets: tuple[float, ...]  # theta offsets of J0..J6 [rad]
+    r_min: float  # smallest |W - S| over all J2, J3 [m]
+    r_max: float  # largest |W - S| [m]
+    dh_ca: FloatArray  # (8,) cos alpha of the rows
+    dh_sa: FloatArray  # (8,) sin alpha
+    dh_a: FloatArray  # (8,) a [m]
+    dh_d: FloatArray  # (8,) d [m]
+    offsets_col: FloatArray  # (7, 1, 1) theta offsets, shaped for _candidates
+    signs: FloatArray  # (7,) kinematics.ARM_JOINT_SIGN: DH angle = offset + sign * q
+    mirrored: bool  # any sign is -1 (the left arm)
+
+
+_EXPECTED_ALPHA_DEG = (90.0, 90.0, 90.0, 90.0, -90.0, 90.0, 90.0, 90.0)
+
+
+@lru_cache(maxsize=4)
+def _geometry(side: Side) -> _ArmGeometry:
+    """Constants of the closed form; checks that the DH table has the structure it assumes."""
+    rows = kinematics.arm_dh(side)
+    alphas = tuple(round(math.degrees(r.alpha), 9) for r in rows)
+    zero = (rows[0].a, rows[1].a, rows[1].d, rows[3].d, rows[4].a, rows[5].a, rows[5].d,
+            rows[6].a, rows[6].d, rows[7].a, rows[7].theta_offset)
+    if len(rows) != 8 or alphas != _EXPECTED_ALPHA_DEG or any(abs(v) > 1e-12 for v in zero):
+        raise ConfigError(
+            "the analytic IK assumes the A2 arm's DH structure (spherical wrist, alphas "
+            f"{_EXPECTED_ALPHA_DEG}); kinematics.arm_dh({side!r}) does not have it"
+        )
+    a2, d2, a3, d4 = rows[2].a, rows[2].d, rows[3].a, rows[4].d
+    # Reach of the wrist centre from the shoulder over every J2, J3 (limits aside): a bound
+    # for any profile.
+    th2 = np.linspace(-math.pi, math.pi, 361)[:, None]
+    th3 = np.linspace(-math.pi, math.pi, 361)[None, :]
+    big_a = a3 - d4 * np.sin(th3)
+    r2 = a2**2 + 2 * a2 * np.cos(th2) * big_a + big_a**2 + (d2 + d4 * np.cos(th3)) ** 2
+    return _ArmGeometry(
+        rows=rows,
+        d0=rows[0].d,
+        a2=a2,
+        d2=d2,
+        a3=a3,
+        d4=d4,
+        d_tool=rows[7].d,
+        offsets=tuple(r.theta_offset for r in rows[:7]),
+        r_min=float(np.sqrt(r2.min())),
+        r_max=float(np.sqrt(r2.max())),
+        dh_ca=np.cos([r.alpha for r in rows]),
+        dh_sa=np.sin([r.alpha for r in rows]),
+        dh_a=np.array([r.a for r in rows]),
+        dh_d=np.array([r.d for r in rows]),
+        offsets_col=np.array([r.theta_offset for r in rows[:7]]).reshape(7, 1, 1),
+        signs=np.asarray(kinematics.ARM_JOINT_SIGN[side], dtype=float).copy(),
+        mirrored=bool(np.any(np.asarray(kinematics.ARM_JOINT_SIGN[side]) < 0)),
+    )
+
+
+def _check_side(side: str) -> Side:
+    if side not in ("right", "left"):
+        raise ConfigError(f"side must be 'right' or 'left', got {side!r}")
+    return side  # type: ignore[return-value]
+
+
+# --------------------------------------------------------------------------------------------
+# batched forward kinematics (verification, targets, torso search)
+
+
+def _dh_batch(row: kinematics.DHRow, q: FloatArray) -> FloatArray:
+    """Transforms (K, 4, 4) of one modified-DH row at angles q: (K,) [rad]."""
+    ca, sa = math.cos(row.alpha), math.sin(row.alpha)
+    th = q + row.theta_offset
+    ct, st = np.cos(th), np.sin(th)
+    T = np.zeros(q.shape + (4, 4))
+    T[..., 0, 0] = ct
+    T[..., 0, 1] = -st
+    T[..., 0, 3] = row.a
+    T[..., 1, 0] = st * ca
+    T[..., 1, 1] = ct * ca
+    T[..., 1, 2] = -sa
+    T[..., 1, 3] = -sa * row.d
+    T[..., 2, 0] = st * sa
+    T[..., 2, 1] = ct * sa
+    T[..., 2, 2] = ca
+    T[..., 2, 3] = ca * row.d
+    T[..., 3, 3] = 1.0
+    return T
+
+
+def fk_arm_batch(q_arm: ArrayLike, side: Side = "right") -> FloatArray:
+    """T_armbase_tool for many joint vectors: q_arm (K, 7) [rad] -> (K, 4, 4).
+
+    Same chain as :func:`cograsp.robot.kinematics.fk_arm` (joint signs included), vectorised
+    over K.
+    """
+    q = np.atleast_2d(np.asarray(q_arm, dtype=float))
+    if q.shape[-1] != 7:
+        raise ConfigError(f"q_arm must have shape (K, 7), got {q.shape}")
+    side = _check_side(side)
+    rows = kinematics.arm_dh(side)
+    q = q * kinematics.ARM_JOINT_SIGN[side]  # DH angle = offset + sign * q
+    T = _dh_batch(rows[0], q[:, 0])
+    for i in range(1, 7):
+        T = T @ _dh_batch(rows[i], q[:, i])
+    return T @ kinematics.dh_transform(rows[7], 0.0)
+
+
+def fk_chest_batch(q_torso: ArrayLike) -> FloatArray:
+    """T_world_armbase for many torso configurations: q_torso (K, 2) [rad] -> (K, 4, 4).
+
+    Same chain as :func:`cograsp.robot.kinematics.fk_chest` (slave pitch = pitch).
+    """
+    q = np.atleast_2d(np.asarray(q_torso, dtype=float))
+    rows = kinematics.TORSO_DH
+    T = _dh_batch(rows[0], q[:, 0]) @ _dh_batch(rows[1], q[:, 1]) @ _dh_batch(rows[2], q[:, 1])
+    T = T @ kinematics.dh_transform(rows[3], 0.0) @ kinematics.T_chest_armbase
+    T[:, 2, 3] += kinematics.BASE_HEIGHT
+    return T
+
+
+def pose_error(T_a: FloatArray, T_b: FloatArray) -> tuple[float, float]:
+    """Position error [m] and rotation angle [rad] between two (4, 4) poses.
+
+    The angle is 2 asin(|R_a - R_b|_F / sqrt(8)), exact and well conditioned for small angles
+    (acos of the trace loses half the digits there).
+    """
+    d = (T_a[:3, 3] - T_b[:3, 3]).tolist()
+    e = T_a[:3, :3] - T_b[:3, :3]
+    s = math.sqrt(float(np.vdot(e, e)) / 8.0)
+    return math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), 2.0 * math.asin(min(1.0, s))
+
+
+# --------------------------------------------------------------------------------------------
+# the closed form
+
+
+class _Target(NamedTuple):
+    """Per-target quantities of the closed form."""
+
+    t_sq: float  # |W - S|^2 [m^2]
+    tx: float  # W - S in the frame Rx(-90 deg) of the base: (x, z, -y) [m]
+    ty: float
+    tz: float
+    r_col0: tuple[float, float, float]  # columns of the target rotation R
+    r1: tuple[float, float, float]
+    r_col2: tuple[float, float, float]
+
+
+def _target(T: FloatArray, geo: _ArmGeometry) -> _Target:
+    wx = T[0, 3] - geo.d_tool * T[0, 2]
+    wy = T[1, 3] - geo.d_tool * T[1, 2]
+    wz = T[2, 3] - geo.d_tool * T[2, 2]
+    # Shoulder S = Rx(90 deg) (0, 0, d0) = (0, -d0, 0).
+    dx, dy, dz = float(wx), float(wy + geo.d0), float(wz)
+    R = T[:3, :3].T.tolist()
+    return _Target(dx * dx + dy * dy + dz * dz, dx, dz, -dy, *R)
+
+
+@lru_cache(maxsize=32)
+def _branch_signs(n: int) -> tuple[FloatArray, FloatArray]:
+    """Sign of the J3 and of the J1 arccos branch for the 4 n flat shoulder-elbow samples."""
+    s3 = np.tile(np.array([1.0, 1.0, -1.0, -1.0]), n)
+    s1 = np.tile(np.array([1.0, -1.0, 1.0, -1.0]), n)
+    s3.setflags(write=False)
+    s1.setflags(write=False)
+    return s3, s1
+
+
+def _candidates(
+    tgt: _Target, geo: _ArmGeometry, q2: FloatArray, flip: bool = True
+) -> FloatArray:
+    """All closed-form solutions for the J2 values q2: (N,) -> (7, B, 4 N) [rad].
+
+    Axis 1: wrist branch (B = 2, or B = 1 without the flipped wrist, see _needs_flip);
+    axis 2: sample n * 4 + 2 * (J3 branch) + (J1 branch). Entries are
+    NaN where a branch has no solution (arccos of a value beyond +-1). Angles are raw (not
+    wrapped into the limits).
+
+    The numpy call overhead, not the arithmetic, sets the cost here, so every quantity lives in
+    a flat array of the full size 4 N (same-shape operations are 2-3x cheaper than
+    broadcasting ones) and the expressions are multiplied out by hand.
+    """
+    a2, d2, a3, d4 = geo.a2, geo.d2, geo.a3, geo.d4
+    off = geo.offsets
+    n4 = 4 * q2.shape[0]
+    sign3, sign1 = _branch_signs(q2.shape[0])
+    q2f = np.repeat(q2, 4)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        th2 = q2f + off[2]
+        c2, s2 = np.cos(th2), np.sin(th2)
+
+        # 1. Elbow: alpha sin th3 + beta cos th3 = gamma (exact, offsets included).
+        alpha = (-2.0 * d4 * a2) * c2 - 2.0 * d4 * a3
+        beta = 2.0 * d2 * d4
+        gamma = (tgt.t_sq - a2 * a2 - a3 * a3 - d2 * d2 - d4 * d4) - (2.0 * a2 * a3) * c2
+        th3 = np.arctan2(alpha, beta) + sign3 * np.arccos(gamma / np.hypot(alpha, beta))
+        s3, c3 = np.sin(th3), np.cos(th3)
+        big_a = a3 - d4 * s3
+        # W - S in the frame after row 1 before the J0, J1 rotations: (px, py, pz).
+        px = a2 + c2 * big_a
+        py = -d2 - d4 * c3
+        pz = s2 * big_a
+
+        # 2. Shoulder: sin th1 px + cos th1 py = t_z, then th0 from the other two components.
+        th1 = np.arctan2(px, py) + sign1 * np.arccos(tgt.tz / np.hypot(px, py))
+        c1, s1 = np.cos(th1), np.sin(th1)
+        th0 = math.atan2(tgt.ty, tgt.tx) - np.arctan2(-pz, c1 * px - s1 * py)
+        c0, s0 = np.cos(th0), np.sin(th0)
+
+        # 3. Wrist. M = Rz(th4) Rx90 Rz(th5) Rx90 Rz(th6) = Rx90 W Rx(-90), W = R_03^T R, so
+        # cos th5 = -W11, th4 = atan2(-W21, W01), th6 = atan2(W12, W10). Only the vectors
+        # u = R_03^T r_1 (column 1 of W) and v = R^T (R_03 e_1) (row 1 of W) are needed, with
+        # R_03 = H(th0, th1) H(th2, th3), H(a, b) = Rx90 Rz(a) Rx90 Rz(b)
+        #      = [[ca cb, -ca sb, sa], [-sb, -cb, 0], [sa cb, -sa sb, -ca]].
+        r0, r1, r2 = tgt.r1
+        h = c0 * r0 + s0 * r2  # y = H(th0, th1)^T r_1
+        y0 = c1 * h - s1 * r1
+        y1 = -(s1 * h + c1 * r1)
+        y2 = s0 * r0 - c0 * r2
+        z = c2 * y0 + s2 * y2  # u = H(th2, th3)^T y
+        u0 = c3 * z - s3 * y1
+        u1 = s3 * z + c3 * y1  # = -W11
+        u2 = s2 * y0 - c2 * y2
+        e0 = -c2 * s3  # e = H(th2, th3) e_1 = (e0, -c3, e2); m = H(th0, th1) e = R_03 e_1
+        e2 = -s2 * s3
+        f = c1 * e0 + s1 * c3
+        m1 = c1 * c3 - s1 * e0
+        m0 = c0 * f + s0 * e2
+        m2 = s0 * f - c0 * e2
+        ra, rb = tgt.r_col0, tgt.r_col2
+        v0 = ra[0] * m0 + ra[1] * m1 + ra[2] * m2
+        v2 = rb[0] * m0 + rb[1] * m1 + rb[2] * m2
+        th5 = np.arccos(u1)  # in [0, pi]: the sin th5 >= 0 wrist branch
+        th4 = np.arctan2(-u2, u0)
+        th6 = np.arctan2(v2, v0)
+
+    q = np.empty((7, 2 if flip else 1, n4))
+    q[0] = th0
+    q[1] = th1
+    q[2] = th2
+    q[3] = th3
+    q[4, 0] = th4
+    q[5, 0] = th5
+    q[6, 0] = th6
+    if flip:
+        q[4, 1] = th4 + math.pi
+        q[5, 1] = -th5
+        q[6, 1] = th6 + math.pi
+    q -= geo.offsets_col
+    return q
+
+
+def _needs_flip(limits: JointLimits) -> bool:
+    """Whether the flipped-wrist branch (th5 < 0) can lie within the limits.
+
+    The unflipped branch gives J5 = th5 - 90 deg in [-90, 90] deg, the flipped one
+    J5 = -th5 - 90 deg, i.e. [90, 270] deg after wrapping: only a J5 range reaching +-90 deg
+    can hold it. Both arm profiles stop J5 at +-58.8 deg, so the sweep skips that half.
+    """
+    return not (limits.lower[5] > -0.5 * math.pi and limits.upper[5] < 0.5 * math.pi)
+
+
+class _Bounds(NamedTuple):
+    """Per-solve constants of the sweep, shaped (7, 1) for the joint-major candidate arrays."""
+
+    lo: FloatArray  # lower limits - tolerance
+    inv_lo: FloatArray  # lo / (2 pi)
+    hi: FloatArray  # upper limits + tolerance
+    qc: FloatArray  # current joints
+    w: FloatArray  # (7,) distance weights
+    flip: bool  # whether the flipped wrist can be within the limits
+
+
+def _bounds(limits: JointLimits, qc: FloatArray, w: FloatArray) -> _Bounds:
+    lo = (limits.lower - _LIMIT_TOL)[:, None]
+    return _Bounds(
+        lo, lo / _TWO_PI, (limits.upper + _LIMIT_TOL)[:, None], qc[:, None], w,
+        _needs_flip(limits),
+    )
+
+
+def _wrap_into(q: FloatArray, bounds: _Bounds) -> tuple[FloatArray, FloatArray]:
+    """Wrap angles (7, M) into [lower, lower + 2 pi); return them and the (M,) within-limit mask.
+
+    Every arm range is narrower than 2 pi, so each angle has at most one representative
+    inside the limits. Columns with a NaN are outside. Joint-major layout: reductions over
+    the 7 joints run along the outer axis, which numpy does fast.
+    """
+    qw = q - _TWO_PI * np.floor(q * (1.0 / _TWO_PI) - bounds.inv_lo)
+    with np.errstate(invalid="ignore"):
+        ok = np.max(qw - bounds.hi, axis=0) <= 0.0  # NaN compares False
+    return qw, ok
+
+
+def _dh_limits(limits: JointLimits, geo: _ArmGeometry) -> JointLimits:
+    """The limits in DH angle space (sign * q): a joint with sign -1 swaps and negates them."""
+    if not geo.mirrored:
+        return limits
+    neg = geo.signs < 0
+    return JointLimits(
+        np.where(neg, -limits.upper, limits.lower), np.where(neg, -limits.lower, limits.upper)
+    )
+
+
+def arm_candidates(
+    T_armbase_tool: ArrayLike,
+    q2: ArrayLike,
+    limits: JointLimits | None = None,
+    side: Side = "right",
+) -> FloatArray:
+    """Every closed-form solution within the limits for the given J2 values.
+
+    T_armbase_tool: (4, 4) target tool pose in the arm base frame. q2: (N,) J2 values [rad].
+    Returns (M, 7) [rad], angles wrapped into the limit profile (default: calibrated).
+    """
+    geo = _geometry(_check_side(side))
+    limits = _dh_limits(arm_limits() if limits is None else limits, geo)
+    T = _as_pose(T_armbase_tool)
+    q2 = geo.signs[2] * np.atleast_1d(np.asarray(q2, dtype=float))
+    bounds = _bounds(limits, np.zeros(7), np.ones(7))
+    q = _candidates(_target(T, geo), geo, q2, bounds.flip)
+    qw, ok = _wrap_into(q.reshape(7, -1), bounds)
+    return qw[:, ok].T * geo.signs
+
+
+def _as_pose(T: ArrayLike) -> FloatArray:
+    """T as a float (4, 4) array; IKInfeasible if not finite, ConfigError if not a pose."""
+    T = np.asarray(T, dtype=float)
+    if T.shape != (4, 4):
+        raise ConfigError(f"target pose must be a (4, 4) homogeneous transform, got {T.shape}")
+    rows = T.tolist()  # plain floats: cheaper than numpy calls at this size
+    if not math.isfinite(sum(map(sum, rows))):
+        raise IKInfeasible("target pose is not finite (NaN or inf entries); nothing to reach")
+    (x0, y0, z0, _), (x1, y1, z1, _), (x2, y2, z2, _) = rows[:3]
+    checks = (
+        x0 * x0 + x1 * x1 + x2 * x2 - 1.0,
+        y0 * y0 + y1 * y1 + y2 * y2 - 1.0,
+        z0 * z0 + z1 * z1 + z2 * z2 - 1.0,
+        x0 * y0 + x1 * y1 + x2 * y2,
+        x0 * z0 + x1 * z1 + x2 * z2,
+        y0 * z0 + y1 * z1 + y2 * z2,
+    )
+    handed = (x1 * y2 - x2 * y1) * z0 + (x2 * y0 - x0 * y2) * z1 + (x0 * y1 - x1 * y0) * z2
+    if handed < 0 or max(map(abs, checks)) > 1e-6:
+        raise ConfigError("target pose's rotation block is not a rotation matrix")
+    return T
+
+
+# --------------------------------------------------------------------------------------------
+# the free-angle sweep
+
+
+def _sweep(
+    tgt: _Target, geo: _ArmGeometry, q2: FloatArray, bounds: _Bounds
+) -> tuple[FloatArray, FloatArray]:
+    """Wrapped candidates (7, B*N*4) for the J2 values q2 (N,), and their squared weighted
+    distance to the current joints (B*N*4,), inf where a candidate does not exist or breaks a
+    limit."""
+    q = _candidates(tgt, geo, q2, bounds.flip).reshape(7, -1)
+    qw, ok = _wrap_into(q, bounds)
+    diff = qw - bounds.qc
+    cost = bounds.w @ (diff * diff)
+    cost[~ok] = np.inf
+    return qw, cost
+
+
+NEAR_MISSES = 4
+"""When the coarse grid finds nothing: how many least-violating samples to search around."""
+NEAR_MISS_POINTS = 41
+"""Fine samples over +-1 coarse step around each near miss (0.18 deg with the default grid)."""
+
+
+def _near_miss_grid(
+    qw: FloatArray, bounds: _Bounds, step: float, lo2: float, hi2: float
+) -> FloatArray:
+    """J2 samples around the coarse candidates that miss the limits by the least.
+
+    A target made by joints near their limits can have a feasible J2 window narrower than the
+    coarse step; the candidates that exist but break a limit by a little point to it.
+    """
+    # Angular distance of each joint to its range (qw lies in [lo, lo + 2 pi)): past the upper
+    # limit, or below the lower one (wrapped to just under lo + 2 pi).
+    over = np.minimum(qw - bounds.hi, bounds.lo + _TWO_PI - qw)
+    with np.errstate(invalid="ignore"):
+        excess = np.max(over, axis=0)  # NaN where the candidate does not exist
+    excess[np.isnan(excess)] = np.inf
+    k = min(NEAR_MISSES, excess.shape[0])
+    idx = np.argpartition(excess, k - 1)[:k]
+    centres = qw[2, idx[np.isfinite(excess[idx])]]
+    if centres.size == 0:
+        return np.empty(0)
+    offsets = np.linspace(-step, step, NEAR_MISS_POINTS)
+    return np.clip((centres[:, None] + offsets).ravel(), lo2, hi2)
+
+
+@lru_cache(maxsize=16)
+def _unit_grid(n: int) -> FloatArray:
+    """n points evenly spread over [0, 1] (cached: np.linspace costs more than a solve step)."""
+    g = np.linspace(0.0, 1.0, n)
+    g.setflags(write=False)
+    return g
+
+
+def _fk_one(q: FloatArray, geo: _ArmGeometry) -> FloatArray:
+    """T_armbase_tool (4, 4) of one joint vector (7,), all 8 DH rows built in one go."""
+    rows = geo.rows
+    th = np.array([r.theta_offset for r in rows])
+    th[:7] += q
+    ct, st = np.cos(th), np.sin(th)
+    ca, sa, a, d = geo.dh_ca, geo.dh_sa, geo.dh_a, geo.dh_d
+    T = np.zeros((8, 4, 4))
+    T[:, 0, 0] = ct
+    T[:, 0, 1] = -st
+    T[:, 0, 3] = a
+    T[:, 1, 0] = st * ca
+    T[:, 1, 1] = ct * ca
+    T[:, 1, 2] = -sa
+    T[:, 1, 3] = -sa * d
+    T[:, 2, 0] = st * sa
+    T[:, 2, 1] = ct * sa
+    T[:, 2, 2] = ca
+    T[:, 2, 3] = ca * d
+    T[:, 3, 3] = 1.0
+    out = T[0]
+    for i in range(1, 8):
+        out = out @ T[i]
+    return out
+
+
+def _verified_best(
+    qw: FloatArray, cost: FloatArray, T: FloatArray, geo: _ArmGeometry
+) -> tuple[int, float, float] | None:
+    """Index of the cheapest candidate that passes the FK check, with its errors; else None."""
+    cost = cost.copy()
+    for _ in range(8):
+        i = int(np.argmin(cost))
+        if not math.isfinite(cost[i]):
+            return None
+        dp, dr = pose_error(_fk_one(qw[:, i], geo), T)
+        if dp <= POSITION_TOLERANCE and dr <= ORIENTATION_TOLERANCE:
+            return i, dp, dr
+        cost[i] = np.inf  # numerically bad (near a singular branch): reject it
+    return None
+
+
+def _branch_solution(
+    tgt: _Target,
+    geo: _ArmGeometry,
+    q2: float,
+    branch: tuple[float, float, bool],
+    lower: list[float],
+    upper: list[float],
+    qc: list[float],
+    w: list[float],
+) -> tuple[float, list[float]] | None:
+    """One branch of :func:`_candidates` at one J2, in plain float math (no numpy overhead).
+
+    branch: (J3 arccos sign, J1 arccos sign, flipped wrist). Returns (weighted squared
+    distance to qc, q wrapped into the limits) or None if the branch does not exist there or
+    breaks a limit.
+    """
+    a2, d2, a3, d4 = geo.a2, geo.d2, geo.a3, geo.d4
+    off = geo.offsets
+    sign3, sign1, flip = branch
+    th2 = q2 + off[2]
+    c2, s2 = math.cos(th2), math.sin(th2)
+    alpha = (-2.0 * d4 * a2) * c2 - 2.0 * d4 * a3
+    beta = 2.0 * d2 * d4
+    x3 = ((tgt.t_sq - a2 * a2 - a3 * a3 - d2 * d2 - d4 * d4) - (2.0 * a2 * a3) * c2) / math.hypot(
+        alpha, beta
+    )
+    if not -1.0 <= x3 <= 1.0:
+        return None
+    th3 = math.atan2(alpha, beta) + sign3 * math.acos(x3)
+    s3, c3 = math.sin(th3), math.cos(th3)
+    big_a = a3 - d4 * s3
+    px, py, pz = a2 + c2 * big_a, -d2 - d4 * c3, s2 * big_a
+    rho = math.hypot(px, py)
+    if rho == 0.0 or not -rho <= tgt.tz <= rho:
+        return None
+    th1 = math.atan2(px, py) + sign1 * math.acos(tgt.tz / rho)
+    c1, s1 = math.cos(th1), math.sin(th1)
+    th0 = math.atan2(tgt.ty, tgt.tx) - math.atan2(-pz, c1 * px - s1 * py)
+    c0, s0 = math.cos(th0), math.sin(th0)
+    r0, r1, r2 = tgt.r1
+    h = c0 * r0 + s0 * r2
+    y0, y1, y2 = c1 * h - s1 * r1, -(s1 * h + c1 * r1), s0 * r0 - c0 * r2
+    z = c2 * y0 + s2 * y2
+    u0, u1, u2 = c3 * z - s3 * y1, s3 * z + c3 * y1, s2 * y0 - c2 * y2
+    e0, e2 = -c2 * s3, -s2 * s3
+    f, m1 = c1 * e0 + s1 * c3, c1 * c3 - s1 * e0
+    m0, m2 = c0 * f + s0 * e2, s0 * f - c0 * e2
+    ra, rb = tgt.r_col0, tgt.r_col2
+    v0 = ra[0] * m0 + ra[1] * m1 + ra[2] * m2
+    v2 = rb[0] * m0 + rb[1] * m1 + rb[2] * m2
+    th5 = math.acos(max(-1.0, min(1.0, u1)))
+    th4, th6 = math.atan2(-u2, u0), math.atan2(v2, v0)
+    if flip:
+        th4, th5, th6 = th4 + math.pi, -th5, th6 + math.pi
+    raw = (th0, th1, th2, th3, th4, th5, th6)
+    q = []
+    cost = 0.0
+    for j in range(7):
+        lo = lower[j] - _LIMIT_TOL
+        v = raw[j] - off[j]
+        v -= _TWO_PI * math.floor((v - lo) / _TWO_PI)
+        if v > upper[j] + _LIMIT_TOL:
+            return None
+        q.append(v)
+        dv = v - qc[j]
+        cost += w[j] * dv * dv
+    return cost, q
+
+
+def _fold_measure(tgt: _Target, geo: _ArmGeometry, q2: float, sign3: float, use_x3: bool) -> float:
+    """|x| - 1 for the arccos argument that folds a branch at J2 = q2 (<= 0: the branch exists).
+
+    use_x3: the elbow argument x3 (J3 branches meet at |x3| = 1); else the shoulder argument
+    x1 of the J3 branch sign3 (J1 branches meet at |x1| = 1).
+    """
+    a2, d2, a3, d4 = geo.a2, geo.d2, geo.a3, geo.d4
+    c2 = math.cos(q2 + geo.offsets[2])
+    alpha = (-2.0 * d4 * a2) * c2 - 2.0 * d4 * a3
+    beta = 2.0 * d2 * d4
+    x3 = ((tgt.t_sq - a2 * a2 - a3 * a3 - d2 * d2 - d4 * d4) - (2.0 * a2 * a3) * c2) / math.hypot(
+        alpha, beta
+    )
+    if use_x3 or abs(x3) > 1.0:
+        return abs(x3) - 1.0 if use_x3 else 1.0
+    th3 = math.atan2(alpha, beta) + sign3 * math.acos(x3)
+    big_a = a3 - d4 * math.sin(th3)
+    rho = math.hypot(a2 + c2 * big_a, -d2 - d4 * math.cos(th3))
+    return abs(tgt.tz) / rho - 1.0 if rho > 0.0 else 1.0
+
+
+_FOLD_ITERATIONS = 40
+"""At most this many regula-falsi steps to locate a branch fold in J2."""
+
+
+def _fold_point(
+    tgt: _Target, geo: _ArmGeometry, q_in: float, q_out: float, sign3: float
+) -> tuple[float, bool] | None:
+    """The J2 in [q_in, q_out] where the branch through q_in (existing) folds before q_out.
+
+    Near a fold the joints move like sqrt(distance to the fold), so the closest solution often
+    sits exactly on it, where bisection converges slowly; the fold is a root of a smooth
+    function of J2, found by the Illinois variant of regula falsi. Returns the root on the
+    existing side and whether it is an elbow (J3) fold rather than a shoulder (J1) one, or
+    None when q_out is infeasible for another reason (a joint limit).
+    """
+    use_x3 = _fold_measure(tgt, geo, q_out, sign3, True) > 0.0
+    g_in = _fold_measure(tgt, geo, q_in, sign3, use_x3)
+    g_out = _fold_measure(tgt, geo, q_out, sign3, use_x3)
+    if not (g_in <= 0.0 < g_out):
+        return None
+    side = 0
+    for _ in range(_FOLD_ITERATIONS):
+        x = (q_in * g_out - q_out * g_in) / (g_out - g_in)
+        gx = _fold_measure(tgt, geo, x, sign3, use_x3)
+        if gx <= 0.0:
+            q_in, g_in = x, gx
+            if side == -1:
+                g_out *= 0.5
+            side = -1
+        else:
+            q_out, g_out = x, gx
+            if side == 1:
+                g_in *= 0.5
+            side = 1
+        if -1e-14 < g_in or abs(q_out - q_in) < 1e-13:
+            break
+    return q_in, use_x3
+
+
+REFINE_ITERATIONS = 5
+"""Steps of the 1-D search in J2 on the best branch (parabolic steps, bisection where the
+branch leaves the limits), after the coarse grid."""
+_REFINE_XTOL = 1e-5
+"""Stop the J2 search when its bracket is shorter than this [rad]."""
+
+
+_Branch = tuple[float, float, bool]
+_Solution = tuple[float, list[float]]
+
+
+class _Search(NamedTuple):
+    """What a 1-D search in J2 along one branch needs besides the bracket."""
+
+    tgt: _Target
+    geo: _ArmGeometry
+    lower: list[float]
+    upper: list[float]
+    qc: list[float]
+    w: list[float]
+
+
+def _search_branch(
+    ctx: _Search,
+    branch: _Branch,
+    a: float,
+    fa: float,
+    c: float,
+    fc: float,
+    b: float,
+    fb: float,
+) -> _Solution | None:
+    """Minimise the cost along one branch in the bracket a <= c <= b (f = inf: infeasible).
+
+    Successive parabolic interpolation while both ends are feasible, bisection of the larger
+    side otherwise (the minimum can then sit on a joint limit). Returns the best solution
+    found that beats fc, or None.
+    """
+    best: _Solution | None = None
+    for _ in range(REFINE_ITERATIONS):
+        if b - a < _REFINE_XTOL:
+            break
+        x = math.nan
+        if math.isfinite(fa) and math.isfinite(fb):
+            p = (c - a) * (fc - fb)
+            r = (c - b) * (fc - fa)
+            if p != r:
+                x = c - 0.5 * ((c - a) * p - (c - b) * r) / (p - r)
+        converged = abs(x - c) < _REFINE_XTOL  # False for NaN
+        if not (a < x < b) or abs(x - c) < 0.01 * _REFINE_XTOL:
+            x = 0.5 * (a + c) if c - a > b - c else 0.5 * (c + b)
+            converged = False
+        sol = _branch_solution(ctx.tgt, ctx.geo, x, branch, ctx.lower, ctx.upper, ctx.qc, ctx.w)
+        fx = sol[0] if sol is not None else math.inf
+        if converged and fx < fc:  # a parabolic step this small: the minimum is found
+            return sol
+        if fx < fc:
+            if x < c:
+                b, fb = c, fc
+            else:
+                a, fa = c, fc
+            c, fc, best = x, fx, sol
+        elif x < c:
+            a, fa = x, fx
+        else:
+            b, fb = x, fx
+    return best
+
+
+def _refine(
+    tgt: _Target,
+    geo: _ArmGeometry,
+    cost: FloatArray,
+    grid: FloatArray,
+    n_uniform: int,
+    limits: JointLimits,
+    qc: FloatArray,
+    w: FloatArray,
+) -> _Solution | None:
+    """Refine the best sample of a J2 sweep along its branch: (cost, q), or None if no better.
+
+    The bracket is the best sample's grid neighbours on the same branch (their costs are known
+    from the sweep, inf where the branch does not exist or breaks a limit). Where a neighbour
+    lies beyond a branch fold (the two J1 or the two J3 solutions meet), the fold is located
+    exactly and becomes the bracket end; the partner branch, which continues from the fold
+    back toward the coarse sample, is searched too.
+    """
+    i = int(np.argmin(cost))
+    fc = float(cost[i])
+    if not math.isfinite(fc):
+        return None
+    n_grid = grid.shape[0]
+    n, b = divmod(i % (4 * n_grid), 4)  # layout of _candidates: (wrist, sample, 4 branches)
+    flip = i >= 4 * n_grid
+    branch = (1.0 if b < 2 else -1.0, 1.0 if b % 2 == 0 else -1.0, flip)
+    ctx = _Search(tgt, geo, limits.lower.tolist(), limits.upper.tolist(), qc.tolist(), w.tolist())
+    c = float(grid[n])
+    if n < n_uniform:  # a uniform-grid sample: neighbours i -+ 4
+        a = float(grid[n - 1]) if n > 0 else c
+        fa = float(cost[i - 4]) if n > 0 else math.inf
+        bb = float(grid[n + 1]) if n < n_uniform - 1 else c
+        fb = float(cost[i + 4]) if n < n_uniform - 1 else math.inf
+    else:  # the extra sample at the current J2: bracket by one grid step each side
+        h = float(grid[1] - grid[0])
+        a, bb = max(c - h, ctx.lower[2]), min(c + h, ctx.upper[2])
+        fa = fb = math.inf
+    best: _Solution | None = None
+    partner: tuple[_Branch, float, float, float, float] | None = None
+    c0 = c
+    for side in (-1, 1):
+        end, f_end = (a, fa) if side < 0 else (bb, fb)
+        if f_end != math.inf or end == c0:
+            continue
+        fold = _fold_point(tgt, geo, c0, end, branch[0])
+        if fold is None:
+            continue
+        x, elbow = fold
+        sol = _branch_solution(tgt, geo, x, branch, ctx.lower, ctx.upper, ctx.qc, ctx.w)
+        if sol is None:
+            continue
+        if side < 0:
+            a, fa = x, sol[0]
+        else:
+            bb, fb = x, sol[0]
+        if sol[0] < fc:
+            best, c, fc = sol, x, sol[0]
+        if partner is None and n < n_uniform:
+            other = (-branch[0], branch[1], flip) if elbow else (branch[0], -branch[1], flip)
+            j = i ^ (2 if elbow else 1)  # the partner branch at the same sample
+            partner = (other, min(x, c0), max(x, c0), float(cost[j]), sol[0])
+    found = _search_branch(ctx, branch, a, fa, c, fc, bb, fb)
+    if found is not None:
+        best, fc = found, found[0]
+    if partner is not None:
+        other, lo, hi, f_c0, f_x = partner
+        # the partner's bracket: [coarse sample, fold] with both ends known
+        f_lo, f_hi = (f_x, f_c0) if lo < c0 else (f_c0, f_x)
+        mid = lo if f_lo <= f_hi else hi
+        found = _search_branch(ctx, other, lo, f_lo, mid, min(f_lo, f_hi), hi, f_hi)
+        if found is not None and found[0] < fc:
+            best = found
+    return best
+
+
+def solve_arm(
+    T_armbase_tool: ArrayLike,
+    q_current: ArrayLike,
+    limits: JointLimits | None = None,
+    side: Side = "right",
+    free_samples: int = DEFAULT_FREE_SAMPLES,
+    free_angle: float | None = None,
+    weights: ArrayLike | None = None,
+) -> IKSolution:
+    """Analytic IK of one arm, J2 free (thesis 2.2.2, the ikfast-style solver).
+
+    T_armbase_tool: (4, 4) target tool pose in the arm's base (upright chest) frame [m].
+    q_current: (7,) current joints [rad]; the solution closest to it is returned.
+    limits: joint-limit profile (default: ``arm_limits()``, the calibrated one).
+    free_samples: coarse J2 grid size over the J2 range (the current J2 is added to it).
+    free_angle: if given, J2 is held at this value [rad] instead of swept.
+    weights: (7,) weights of the joint distance sqrt(sum w (q - q_current)^2) (default ones).
+
+    When the coarse grid finds no solution, fine grids around the candidates that miss the
+    limits by the least, then one FALLBACK_FACTOR times finer uniform grid, are tried (narrow
+    feasible J2 windows). The answer is never farther from q_current than any
+    within-limit candidate of the coarse grid: the 1-D search only accepts improvements.
+
+    Raises IKInfeasible when no solution within the limits exists, saying whether the position
+    is out of reach or which joint limits cut every solution.
+    """
+    side = _check_side(side)
+    geo = _geometry(side)
+    limits = arm_limits() if limits is None else limits
+    T = _as_pose(T_armbase_tool)
+    qc = np.asarray(q_current, dtype=float)
+    if qc.shape != (7,) or not np.all(np.isfinite(qc)):
+        raise ConfigError(f"q_current must be 7 finite angles [rad], got {qc!r}")
+    if weights is None:
+        w = _ONES7
+    else:
+        w = np.asarray(weights, dtype=float)
+        if w.shape != (7,) or not np.all(w >= 0):
+            raise ConfigError("weights must be 7 non-negative numbers")
+    if free_samples < 2:
+        raise ConfigError(f"free_samples must be at least 2, got {free_samples}")
+    tgt = _target(T, geo)
+    if free_angle is not None:
+        lo2, hi2 = float(limits.lower[2]), float(limits.upper[2])
+        if not lo2 - _LIMIT_TOL <= free_angle <= hi2 + _LIMIT_TOL:
+            raise IKInfeasible(
+                f"fixed J2 = {math.degrees(free_angle):.1f} deg is outside its limits "
+                f"[{math.degrees(lo2):.1f}, {math.degrees(hi2):.1f}] deg"
+            )
+    user_limits = limits
+    if geo.mirrored:  # solve in DH angle space (sign * q), map the answer back
+        limits = _dh_limits(limits, geo)
+        qc = geo.signs * qc
+        free_angle = None if free_angle is None else float(geo.signs[2] * free_angle)
+    bounds = _bounds(limits, qc, w)
+    lo2, hi2 = float(limits.lower[2]), float(limits.upper[2])
+
+    if free_angle is not None:
+        qw, cost = _sweep(tgt, geo, np.array([float(free_angle)]), bounds)
+        n_found = int(np.isfinite(cost).sum())
+    else:
+        # Coarse grid over the J2 range plus the current J2 (the search starts near it).
+        grid = np.empty(free_samples + 1)
+        grid[:-1] = lo2 + (hi2 - lo2) * _unit_grid(free_samples)
+        grid[-1] = min(max(float(qc[2]), lo2), hi2)
+        qw, cost = _sweep(tgt, geo, grid, bounds)
+        n_uniform = free_samples
+        if not cost.min() < math.inf:  # a narrow feasible window: look near the misses
+            step = (hi2 - lo2) / (free_samples - 1)
+            grid = _near_miss_grid(qw, bounds, step, lo2, hi2)
+            n_uniform = 0  # no uniform-grid neighbours: the 1-D search brackets by +-1 sample
+            if grid.size:
+                qw, cost = _sweep(tgt, geo, grid, bounds)
+        if not cost.min() < math.inf:
+            n = free_samples * FALLBACK_FACTOR
+            grid = lo2 + (hi2 - lo2) * _unit_grid(n)
+            n_uniform = n
+            qw, cost = _sweep(tgt, geo, grid, bounds)
+        n_found = int(np.count_nonzero(cost < math.inf))
+        refined = _refine(tgt, geo, cost, grid, n_uniform, limits, qc, w)
+        if refined is not None:
+            q = np.array(refined[1])
+            dp, dr = pose_error(_fk_one(q, geo), T)
+            if dp <= POSITION_TOLERANCE and dr <= ORIENTATION_TOLERANCE:
+                if geo.mirrored:
+                    q *= geo.signs
+                return IKSolution(q, dp, dr, math.sqrt(refined[0]), float(q[2]), n_found)
+
+    best = _verified_best(qw, cost, T, geo)
+    if best is None:
+        fixed = None if free_angle is None else float(geo.signs[2] * free_angle)
+        raise IKInfeasible(_diagnose(tgt, geo, T, user_limits, side, fixed))
+    i, dp, dr = best
+    q = qw[:, i] * geo.signs
+    return IKSolution(
+        q=q,
+        position_error=dp,
+        orientation_error=dr,
+        distance=math.sqrt(float(cost[i])),
+        free_angle=float(q[2]),
+        n_candidates=n_found,
+    )
+
+
+def _diagnose(
+    tgt: _Target,
+    geo: _ArmGeometry,
+    T: FloatArray,
+    limits: JointLimits,
+    side: Side,
+    free_angle: float | None,
+) -> str:
+    """Why no solution exists: out of reach, or which joint limits cut the candidates.
+
+    limits and free_angle in user joint space (as solve_arm takes them).
+    """
+    r = math.sqrt(tgt.t_sq)
+    j2 = "its range" if free_angle is None else f"{math.degrees(free_angle):.1f} deg"
+    limits = _dh_limits(limits, geo)
+    if free_angle is not None:
+        free_angle = float(geo.signs[2] * free_angle)
+    p = T[:3, 3]
+    where = f"{side} arm, tool at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m in the arm base frame"
+    if free_angle is None:
+        grid = np.linspace(limits.lower[2], limits.upper[2], 4 * DEFAULT_FREE_SAMPLES)
+    else:
+        grid = np.array([float(free_angle)])
+    q = _candidates(tgt, geo, grid, _needs_flip(limits)).reshape(7, -1).T
+    q = q[~np.isnan(q).any(axis=1)]
+    if q.shape[0] == 0:
+        return (
+            f"no IK solution ({where}): the wrist centre is {r:.3f} m from the shoulder, the "
+            f"arm reaches {geo.r_min:.3f} to {geo.r_max:.3f} m (and J2 at "
+            f"{j2} "
+            "cannot place it); move the target or the torso (solve_with_torso)"
+        )
+    lo = limits.lower - _LIMIT_TOL
+    qw = lo + np.mod(q - lo, _TWO_PI)
+    over = qw > limits.upper + _LIMIT_TOL
+    counts = over.sum(axis=0)
+    worst = [f"J{j} ({counts[j]} of {q.shape[0]})" for j in np.argsort(-counts) if counts[j]]
+    if not worst:
+        return (
+            f"no IK solution ({where}): every within-limit candidate failed the FK check "
+            "(numerically singular configuration)"
+        )
+    return (
+        f"no IK solution within the joint limits ({where}, wrist centre {r:.3f} m from the "
+        f"shoulder): the position is reachable but candidates violate {', '.join(worst)}; "
+        "change the target orientation or use the torso (solve_with_torso)"
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# torso search
+
+
+TORSO_YAW_STEP = math.radians(10.0)
+"""Torso yaw grid step [rad] of the search (10 deg)."""
+TORSO_PITCH_STEP = math.radians(4.0)
+"""Torso pitch grid step [rad] of the search (4 deg; the pitch range is 34 deg)."""
+TORSO_BISECTIONS = 6
+"""Bisection steps between the current torso pose and the first feasible grid pose."""
+
+
+def solve_with_torso(
+    T_world_tool: ArrayLike,
+    q_torso_current: ArrayLike,
+    q_arm_current: ArrayLike,
+    limits: JointLimits | None = None,
+    torso_lims: JointLimits | None = None,
+    side: Side = "right",
+    free_samples: int = DEFAULT_FREE_SAMPLES,
+    weights: ArrayLike | None = None,
+    torso_weights: ArrayLike = (1.0, 1.0),
+    yaw_step: float = TORSO_YAW_STEP,
+    pitch_step: float = TORSO_PITCH_STEP,
+) -> WholeBodyIKSolution:
+    """IK of torso and arm: the arm alone first, then the smallest torso motion that reaches.
+
+    Thesis 2.2.2: "the torso would bend and rotate around to reach the desired position if the
+    object is not reachable at the current state".
+
+    T_world_tool: (4, 4) target tool pose in the world (floor) frame [m].
+    q_torso_current: (2,) torso yaw, pitch [rad]; q_arm_current: (7,) [rad].
+    torso_lims: torso limits (default ``torso_limits()``); torso_weights: (2,) weights of the
+    torso-motion distance. The search tries torso grid poses (yaw_step, pitch_step [rad]) in
+    order of torso motion, skipping those whose wrist centre is out of the arm's reach, then
+    bisects between the current pose and the first feasible one to shorten the motion.
+    """
+    side = _check_side(side)
+    geo = _geometry(side)
+    T_w = _as_pose(T_world_tool)
+    qt0 = np.asarray(q_torso_current, dtype=float)
+    if qt0.shape != (2,) or not np.all(np.isfinite(qt0)):
+        raise ConfigError(f"q_torso_current must be 2 finite angles [rad], got {qt0!r}")
+    tl = torso_limits() if torso_lims is None else torso_lims
+    tw = np.asarray(torso_weights, dtype=float)
+    if yaw_step <= 0 or pitch_step <= 0:
+        raise ConfigError("yaw_step and pitch_step must be positive [rad]")
+
+    def attempt(qt: FloatArray) -> IKSolution | None:
+        T_a = np.linalg.solve(fk_chest_batch(qt)[0], T_w)
+        try:
+            return solve_arm(T_a, q_arm_current, limits, side, free_samples, weights=weights)
+        except IKInfeasible:
+            return None
+
+    def motion(qt: FloatArray) -> float:
+        d = qt - qt0
+        return float(math.sqrt(float(tw @ (d * d))))
+
+    def result(qt: FloatArray, sol: IKSolution) -> WholeBodyIKSolution:
+        return WholeBodyIKSolution(qt.copy(), sol.q, sol, motion(qt))
+
+    qt_start = tl.clip(qt0)
+    first_error = ""
+    try:
+        T_a = np.linalg.solve(fk_chest_batch(qt_start)[0], T_w)
+        sol = solve_arm(T_a, q_arm_current, limits, side, free_samples, weights=weights)
+        return result(qt_start, sol)
+    except IKInfeasible as exc:
+        first_error = str(exc)
+
+    # Torso grid, filtered by the wrist centre's distance from the shoulder.
+    n_yaw = int(round((tl.upper[0] - tl.lower[0]) / yaw_step)) + 1
+    n_pitch = int(round((tl.upper[1] - tl.lower[1]) / pitch_step)) + 1
+    yaws = np.linspace(tl.lower[0], tl.upper[0], max(n_yaw, 2))
+    pitches = np.linspace(tl.lower[1], tl.upper[1], max(n_pitch, 2))
+    grid = np.stack(np.meshgrid(yaws, pitches, indexing="ij"), axis=-1).reshape(-1, 2)
+    T_wa = fk_chest_batch(grid)  # (K, 4, 4)
+    p_wc = T_w[:3, 3] - geo.d_tool * T_w[:3, 2]
+    shoulder = T_wa[:, :3, 3] + T_wa[:, :3, 1] * (-geo.d0)  # S = (0, -d0, 0) in the arm base
+    r = np.linalg.norm(p_wc - shoulder, axis=1)
+    margin = 1e-3
+    reachable = (r >= geo.r_min - margin) & (r <= geo.r_max + margin)
+    d = grid - qt_start
+    order = np.argsort((d * d) @ tw)
+    found: tuple[FloatArray, IKSolution] | None = None
+    for k in order:
+        if not reachable[k]:
+            continue
+        sol = attempt(grid[k])
+        if sol is not None:
+            found = (grid[k], sol)
+            break
+    if found is None:
+        raise IKInfeasible(
+            f"no torso yaw/pitch within the limits lets the {side} arm reach the target "
+            f"(tool at {np.round(T_w[:3, 3], 3).tolist()} m in the world); the arm alone: "
+            f"{first_error}"
+        )
+    # Shorten the motion: bisect on the segment from the current torso pose to the found one.
+    end, (qt_best, sol_best) = found[0], found
+    lo_s, hi_s = 0.0, 1.0
+    for _ in range(TORSO_BISECTIONS):
+        s = 0.5 * (lo_s + hi_s)
+        qt = qt_start + s * (end - qt_start)
+        sol = attempt(qt)
+        if sol is None:
+            lo_s = s
+        else:
+            hi_s, qt_best, sol_best = s, qt, sol
+    return result(qt_best, sol_best)
