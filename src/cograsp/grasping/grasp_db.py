@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from cograsp.errors import UnknownName
 from cograsp.grasping.catalog import ObjectSpec
-from cograsp.robot.model_builder import PALM_CENTER_Z, PALM_HALF
+from cograsp.robot.model_builder import FINGER_RADIUS, PALM_CENTER_Z, PALM_HALF, THUMB_BASE
 
 __all__ = ["GRASP_CLASSES", "GraspPlan", "GraspTemplate", "plan_grasp"]
 
@@ -57,6 +57,24 @@ GRASP_CLASSES: dict[str, GraspTemplate] = {
     # a wide open object (bowl): pinch the near rim, thumb outside, fingers inside
     "rim": GraspTemplate(standoff=0.01, along=0.05, height_fraction=1.0, max_height=1.0, pregrasp=0.08),
 }
+
+
+THUMB_CLEARANCE = 0.008
+"""Gap [m] left between the open thumb and the object's near side along the hand."""
+
+
+def _object_frame_dir(v_world: FloatArray, yaw_object: float) -> FloatArray:
+    """A horizontal world direction expressed in the object's frame."""
+    c, s = np.cos(-yaw_object), np.sin(-yaw_object)
+    return np.array([c * v_world[0] - s * v_world[1], s * v_world[0] + c * v_world[1], 0.0])
+
+
+def _centre_along(obj: ObjectSpec, z_tool: FloatArray, yaw_object: float, along: float) -> float:
+    """How far ahead of the tool origin (along tool z) the object's centre goes: the template's
+    value, or further when the object's near side would otherwise hit the open thumb."""
+    near = _footprint_radius(obj, -_object_frame_dir(z_tool, yaw_object))
+    thumb_front = THUMB_BASE[2] + FINGER_RADIUS + 0.001
+    return max(along - PALM_CENTER_Z, thumb_front + THUMB_CLEARANCE + near)
 
 
 @dataclass(frozen=True)
@@ -108,25 +126,21 @@ def plan_grasp(
     if obj.grasp_class == "side":
         x_tool = np.array([0.0, 0.0, -mirror])  # thumb (on the -x side) on top
         y_tool = np.cross(z_tool, x_tool)
-        # horizontal direction of the palm normal in the object frame, for the object's extent
-        c, s = np.cos(-yaw_object), np.sin(-yaw_object)
-        d_obj = np.array([c * y_tool[0] - s * y_tool[1], s * y_tool[0] + c * y_tool[1], 0.0])
-        radius = _footprint_radius(obj, d_obj)
+        # the object's extent toward the palm sets how far the palm stands from its centre
+        radius = _footprint_radius(obj, -_object_frame_dir(y_tool, yaw_object))
         centre = np.asarray(p_world_object, dtype=float).copy()
         height = min(tpl.height_fraction * obj.height, tpl.max_height)
         offset = PALM_HALF[1] + tpl.standoff + radius
-        p = centre - y_tool * offset - z_tool * (tpl.along - PALM_CENTER_Z)
+        p = centre - y_tool * offset - z_tool * _centre_along(obj, z_tool, yaw_object, tpl.along)
         p[2] = table_z + height
         back = -y_tool * tpl.pregrasp
     else:
         y_tool = np.array([0.0, 0.0, -1.0])  # palm faces down
         x_tool = np.cross(y_tool, z_tool)
         target = np.asarray(p_world_object, dtype=float).copy()
-        along = tpl.along - PALM_CENTER_Z
+        along = _centre_along(obj, z_tool, yaw_object, tpl.along)
         if obj.grasp_class == "rim":  # the near rim point, not the centre
-            c, s = np.cos(-yaw_object), np.sin(-yaw_object)
-            d_obj = np.array([c * z_tool[0] - s * z_tool[1], s * z_tool[0] + c * z_tool[1], 0.0])
-            target -= z_tool * _footprint_radius(obj, -d_obj)
+            target -= z_tool * _footprint_radius(obj, -_object_frame_dir(z_tool, yaw_object))
             along = tpl.along
         p = target - z_tool * along
         p[2] = table_z + obj.height + PALM_HALF[1] + tpl.standoff

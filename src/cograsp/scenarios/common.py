@@ -8,9 +8,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cograsp.errors import IKInfeasible
 from cograsp.robot import kinematics as kin
-from cograsp.robot.cartesian import move_tool
+from cograsp.robot.ik import WholeBodyIKSolution, solve_arm, solve_with_torso
 from cograsp.sim.grasp_check import GraspMonitor
 from cograsp.sim.robot import SimRobot
 
@@ -59,32 +58,23 @@ def shoulder_position(q_torso: FloatArray, side: kin.Side = "right") -> FloatArr
 
 def solve_tool_pose(
     T_world_tool: FloatArray,
-    q_torso: FloatArray,
-    seeds: list[FloatArray],
     robot: SimRobot,
     side: kin.Side = "right",
-    pos_tol: float = 2e-3,
-    rot_tol: float = np.deg2rad(2.0),
-) -> FloatArray:
-    """Arm angles (7,) reaching a world tool pose with the torso at q_torso, or IKInfeasible."""
-    T_armbase = np.linalg.solve(kin.fk_chest(q_torso), T_world_tool)
-    best, best_err = None, np.inf
-    from cograsp.robot.cartesian import orientation_error
+    q_arm_seed: FloatArray | None = None,
+    use_torso: bool = True,
+) -> WholeBodyIKSolution:
+    """Torso and arm angles reaching a world tool pose (thesis 2.2.2: the analytic IK with J2
+    free, the torso bending and turning only when the arm alone cannot reach).
 
-    for seed in seeds:
-        q = move_tool(seed, T_armbase, robot.limits, side, iterations=200)
-        T = kin.fk_arm(q, side)
-        e_p = float(np.linalg.norm(T[:3, 3] - T_armbase[:3, 3]))
-        e_r = float(np.linalg.norm(orientation_error(T[:3, :3], T_armbase[:3, :3])))
-        if e_p < pos_tol and e_r < rot_tol:
-            return q
-        if e_p + 0.1 * e_r < best_err:
-            best, best_err = q, e_p + 0.1 * e_r
-    raise IKInfeasible(
-        f"no arm configuration within the {robot.profile!r} limits reaches the tool pose "
-        f"{np.round(T_world_tool[:3, 3], 3).tolist()} (best error {best_err:.3f}); move the "
-        "object closer or let the torso help"
-    )
+    Raises IKInfeasible when nothing within the robot's limit profile reaches the pose.
+    """
+    st = robot.state()
+    q_arm = st.q_arm[side] if q_arm_seed is None else q_arm_seed
+    if use_torso:
+        return solve_with_torso(T_world_tool, st.q_torso, q_arm, robot.limits, side=side)
+    T_armbase = np.linalg.solve(kin.fk_chest(st.q_torso), T_world_tool)
+    arm = solve_arm(T_armbase, q_arm, robot.limits, side)
+    return WholeBodyIKSolution(st.q_torso.copy(), arm.q, arm, 0.0)
 
 
 def move_arm(
@@ -94,6 +84,7 @@ def move_arm(
     timeout_s: float,
     monitor: GraspMonitor | None = None,
     log: TrajectoryLog | None = None,
+    q_torso: FloatArray | None = None,
 ) -> bool:
     """:meth:`SimRobot.move_arm` with a grasp monitor and a tool log observing every 20 ms."""
 
@@ -103,4 +94,4 @@ def move_arm(
         if log is not None:
             log.sample(robot, side)
 
-    return robot.move_arm(side, q_goal, timeout_s, observe)
+    return robot.move_arm(side, q_goal, timeout_s, observe, q_torso=q_torso)

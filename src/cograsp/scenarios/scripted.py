@@ -13,7 +13,9 @@ import numpy as np
 from cograsp.errors import IKInfeasible
 from cograsp.grasping.catalog import get_object
 from cograsp.grasping.grasp_db import plan_grasp
+from cograsp.robot.ik import solve_arm
 from cograsp.robot.interface import HandCommand
+from cograsp.robot.kinematics import fk_chest
 from cograsp.scenarios.common import (
     TrajectoryLog,
     TrialResult,
@@ -29,15 +31,6 @@ __all__ = ["DEFAULT_PLACEMENT", "run_scripted"]
 
 DEFAULT_PLACEMENT = (0.42, -0.20)
 """Footprint centre [m, world] of the object: on the table in front of the right hand."""
-
-SEED_POSTURES_DEG = (
-    (40.0, 20.0, 0.0, 90.0, 0.0, 0.0, 0.0),
-    (30.0, 10.0, 40.0, 100.0, -60.0, 0.0, 0.0),
-    (45.0, 30.0, -30.0, 80.0, 60.0, 20.0, 0.0),
-    (20.0, 40.0, 60.0, 60.0, -90.0, -30.0, 30.0),
-)
-"""Starting postures of the numerical IK (a reach forward over the table)."""
-
 
 def run_scripted(
     object_name: str = "can",
@@ -70,10 +63,11 @@ def run_scripted(
     q_torso = robot.state().q_torso
     p_obj, _ = world.object_pose(body)
     plan = plan_grasp(spec, p_obj, yaw0, shoulder_position(q_torso, side), TABLE_TOP_Z, side)
-    seeds = [np.deg2rad(s) for s in SEED_POSTURES_DEG]
     try:
-        q_pre = solve_tool_pose(plan.T_world_pregrasp, q_torso, seeds, robot, side)
-        q_grasp = solve_tool_pose(plan.T_world_grasp, q_torso, [q_pre, *seeds], robot, side)
+        pre = solve_tool_pose(plan.T_world_pregrasp, robot, side)
+        # the grasp with the pre-grasp's torso: the last 8 cm are the arm's alone
+        T_armbase = np.linalg.solve(fk_chest(pre.q_torso), plan.T_world_grasp)
+        q_grasp = solve_arm(T_armbase, pre.q_arm, robot.limits, side).q
     except IKInfeasible as exc:
         result = TrialResult(
             "scripted", object_name, False, world.time, "unreachable", seed, {"message": str(exc)}
@@ -81,7 +75,7 @@ def run_scripted(
         return result, world, log
     monitor = GraspMonitor(robot, body)
     log.event(world.time, "reach")
-    move_arm(robot, side, q_pre, timeout_s=10.0, monitor=monitor, log=log)
+    move_arm(robot, side, pre.q_arm, timeout_s=15.0, monitor=monitor, log=log, q_torso=pre.q_torso)
     log.event(world.time, "approach")
     move_arm(robot, side, q_grasp, timeout_s=5.0, monitor=monitor, log=log)
     log.event(world.time, "close")

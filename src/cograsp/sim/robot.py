@@ -233,23 +233,36 @@ class SimRobot:
         observe: Callable[[], None] | None = None,
         tol: float = float(np.deg2rad(1.5)),
         speed_fraction: float = 0.9,
+        q_torso: FloatArray | None = None,
     ) -> bool:
-        """Move an arm to q_goal along a minimum-jerk joint trajectory (eq. 2.19).
+        """Move an arm (and, given q_torso, the torso) along minimum-jerk joint trajectories
+        (eq. 2.19).
 
-        All joints start and stop together, peak speed at ``speed_fraction`` of the slew rate,
-        so the limiter never bends the path. ``observe`` is called every 20 ms. Runs until the
-        arm is within ``tol`` of the goal (True) or the timeout (False).
+        All joints start and stop together, peak speeds at ``speed_fraction`` of the slew
+        rates, so the limiter never bends the path. ``observe`` is called every 20 ms. Runs
+        until the arm is within ``tol`` of the goal (True) or the timeout (False).
         """
         w = self.world
         dt = w.model.opt.timestep
         traj = MinJerkTrajectory.with_speed_limit(
             self.goal_of(side), q_goal, speed_fraction * self.slew_rate, t0=w.time
         )
+        torso = None
+        if q_torso is not None:
+            torso = MinJerkTrajectory.with_speed_limit(
+                self.goal_of("torso"), q_torso, speed_fraction * float(self._rate[0]), t0=w.time
+            )
+            # one duration for both, so they arrive together
+            T = max(traj.duration_s, torso.duration_s)
+            traj = MinJerkTrajectory(traj.q_start, traj.q_end, T, w.time)
+            torso = MinJerkTrajectory(torso.q_start, torso.q_end, T, w.time)
         t_end = w.time + timeout_s
         every = max(1, int(round(0.02 / dt)))
         k = 0
         while w.time < t_end:
             self.set_arm_target(side, traj.sample(w.time + dt).q)
+            if torso is not None:
+                self.set_torso_target(torso.sample(w.time + dt).q)
             self.tick()
             w.step(1)
             k += 1

@@ -34,7 +34,7 @@
   <worldbody>
     <light name="top" pos="0.5 0 2.5" dir="0 0 -1" diffuse="0.7 0.7 0.7" castshadow="false"/>
     <light name="front" pos="1.8 -0.8 1.8" dir="-0.7 0.4 -0.5" diffuse="0.3 0.3 0.3" castshadow="false"/>
-    <geom name="floor" class="support" type="plane" size="0 0 0.05" material="floor" group="0"/>
+    <geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="4" conaffinity="1"/>
     <!-- Table: top surface at z = 0.70 m (a standard desk height), front edge 0.22 m ahead of
          the robot, 0.8 x 1.2 m. -->
     <body name="table" pos="0.62 0 0.675">
