@@ -65,14 +65,20 @@ ONE_EURO_MIN_CUTOFF_HZ = 0.5
 beta = 0, lower min_cutoff until the jitter at rest is acceptable (here: below the mean filter's
 on 1 deg white noise at 30 Hz)."""
 
-ONE_EURO_BETA = 4.0
+ONE_EURO_BETA = 10.0
 """One Euro speed coefficient [Hz per rad/s, i.e. 1/rad]. Tuned as Casiez et al. (2012) advise:
-raise beta until the lag in motion is acceptable (here: about 35 ms on a 0.5 rad/s ramp, i.e.
-a 30 deg/s joint motion, the robot's slew limit of thesis Table 3.1)."""
+raise beta until the lag in motion is acceptable. Here: with ONE_EURO_D_CUTOFF_HZ, about 32 ms
+(median over 8 streams) on the ``lag`` experiment's raise-and-lower arm motion at 20-26 deg/s
+with Kinect skeleton noise, at about 0.9 times the mean filter's jitter at rest; about 22 ms
+on a 0.5 rad/s ramp (30 deg/s, the slew limit of thesis Table 3.1). (Was 4.0 with a 1 Hz speed
+cutoff: 42 ms on that motion, missing issue 3's 40 ms target.)"""
 
-ONE_EURO_D_CUTOFF_HZ = 1.0
-"""Cutoff [Hz] of the speed estimate: Casiez et al. (2012) use 1 Hz and note it need not be
-tuned."""
+ONE_EURO_D_CUTOFF_HZ = 0.2
+"""Cutoff [Hz] of the speed estimate. Casiez et al. (2012) use 1 Hz and note it rarely needs
+tuning; here the speed estimate sees (x - x_hat_prev) / Te, whose tracker noise at rest (about
+1 deg on the joint angles, 30 Hz) raised the cutoff and the jitter at rest with beta. 0.2 Hz
+smooths that noise so that beta can be raised 2.5-fold at no more jitter than the mean filter (tuned
+on the ``lag`` experiment's streams, see ONE_EURO_BETA)."""
 
 
 @runtime_checkable

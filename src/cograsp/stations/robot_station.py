@@ -4,22 +4,31 @@ It knows only a :class:`~cograsp.robot.interface.RobotInterface` and a stream of
 :class:`~cograsp.stations.messages.OperatorCommand`; whether the commands come from a simulated
 operator, a recording, a live tracker or a network link is not its business.
 
-Modes: ``teleop`` (the arm follows J0..J3 of the operator, the wrist J4..J6 is held: thesis
-2.1.3 teleoperates the four shoulder and elbow joints), then, when the operator closes the hand
-(debounced), a *close behaviour* takes over: ``close_hand`` (full teleoperation: the robot
-closes its hand), and later ``autonomous`` (gesture-activated grasping, thesis 2.2) or
-``assist`` (IR assistance, thesis 2.3). Every transition is logged with its time.
+Two pluggable parts, each from a registry:
 
-Safety: a malformed message is dropped with a logged reason; NaN angles are held by the
-robot's limiter; when no valid command arrives for ``command_timeout_s`` the arm holds its
-posture (watchdog) until commands return.
+- the **arbiter** decides, every 30 Hz cycle of teleoperation, what the arm does with the
+  operator's command: ``direct`` sends J0..J3 with the wrist J4..J6 held (thesis 2.1.3
+  teleoperates the four shoulder and elbow joints); the IR assistance (thesis 2.3, eq. 2.34)
+  registers an arbiter that blends the operator's motion with the sensors'. An arbiter may
+  also ask to close the hand (the IR auto-close).
+- the **close behaviour** decides what closing the hand (operator's, debounced, or the
+  arbiter's request) does: ``close_hand`` closes the robot hand (full teleoperation); the
+  gesture-activated grasping of known objects (thesis 2.2) registers one that perceives,
+  plans and grasps autonomously.
+
+Modes and every transition, with its time and reason, are logged. Safety: a malformed message
+is dropped with a logged reason; NaN angles are held by the robot's limiter; when no valid
+command arrives for ``command_timeout_s`` the arm holds its posture (watchdog) until commands
+return.
 """
 
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,20 +38,29 @@ from cograsp.robot.interface import HandCommand, RobotInterface
 from cograsp.robot.kinematics import Side
 from cograsp.stations.messages import OperatorCommand
 
-__all__ = ["CLOSE_BEHAVIOURS", "Mode", "RobotStation", "RobotStationConfig", "Transition"]
+__all__ = [
+    "ARBITERS",
+    "CLOSE_BEHAVIOURS",
+    "Arbiter",
+    "ArbiterOutput",
+    "CloseBehaviour",
+    "DirectTeleop",
+    "Mode",
+    "RobotStation",
+    "RobotStationConfig",
+    "Transition",
+    "register_arbiter",
+    "register_close_behaviour",
+]
 
 log = logging.getLogger(__name__)
 FloatArray = NDArray[np.float64]
 
-CLOSE_BEHAVIOURS = ("close_hand",)
-"""What closing the operator's hand does; later issues add 'autonomous' and 'assist'."""
-
 
 class Mode(Enum):
-    TELEOP = "teleop"
-    GRASPING = "grasping"  # the robot hand is closing / closed on the operator's signal
-    AUTONOMOUS = "autonomous"
-    ASSISTED = "assisted"
+    TELEOP = "teleop"  # the operator drives (through the arbiter)
+    GRASPING = "grasping"  # the robot hand closed on the operator's (or arbiter's) signal
+    AUTONOMOUS = "autonomous"  # a close behaviour is running (perceive, plan, grasp, lift)
     DONE = "done"
     FAILED = "failed"
 
@@ -56,21 +74,115 @@ class Transition:
 
 
 @dataclass(frozen=True)
+class ArbiterOutput:
+    """An arbiter's decision for one cycle: the arm goal (7,) [rad] or None to hold, and
+    whether it asks the hand to close (with the reason, for the log)."""
+
+    q_arm: FloatArray | None
+    close_request: str | None = None
+
+
+class Arbiter(Protocol):
+    """Maps the operator's command to the arm's goal during teleoperation."""
+
+    def reset(self, station: RobotStation, t: float) -> None: ...
+
+    def step(self, station: RobotStation, cmd: OperatorCommand, t: float) -> ArbiterOutput: ...
+
+
+class CloseBehaviour(Protocol):
+    """What closing the hand starts. ``start`` returns the mode to enter; ``tick`` runs every
+    cycle in that mode and returns the next mode (or None to stay)."""
+
+    def start(self, station: RobotStation, t: float, reason: str) -> Mode: ...
+
+    def tick(self, station: RobotStation, cmd: OperatorCommand | None, t: float) -> Mode | None: ...
+
+
+ARBITERS: dict[str, Callable[..., Arbiter]] = {}
+CLOSE_BEHAVIOURS: dict[str, Callable[..., CloseBehaviour]] = {}
+
+
+def register_arbiter(name: str) -> Callable[[Callable[..., Arbiter]], Callable[..., Arbiter]]:
+    """Decorator: make an arbiter factory available by name in RobotStationConfig."""
+
+    def deco(factory: Callable[..., Arbiter]) -> Callable[..., Arbiter]:
+        if name in ARBITERS:
+            raise ConfigError(f"arbiter {name!r} is registered twice")
+        ARBITERS[name] = factory
+        return factory
+
+    return deco
+
+
+def register_close_behaviour(
+    name: str,
+) -> Callable[[Callable[..., CloseBehaviour]], Callable[..., CloseBehaviour]]:
+    """Decorator: make a close-behaviour factory available by name in RobotStationConfig."""
+
+    def deco(factory: Callable[..., CloseBehaviour]) -> Callable[..., CloseBehaviour]:
+        if name in CLOSE_BEHAVIOURS:
+            raise ConfigError(f"close behaviour {name!r} is registered twice")
+        CLOSE_BEHAVIOURS[name] = factory
+        return factory
+
+    return deco
+
+
+@dataclass(frozen=True)
 class RobotStationConfig:
-    """side: the teleoperated arm. wrist_deg: J4..J6 held during teleoperation.
+    """side: the teleoperated arm. wrist_deg: J4..J6 held during direct teleoperation.
+    arbiter / on_close: registry names; arbiter_args / close_args: their keyword arguments.
     close_frames: consecutive 'closed' frames (30 Hz) that count as closing the hand."""
 
     side: Side = "right"
     wrist_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    arbiter: str = "direct"
     on_close: str = "close_hand"
     command_timeout_s: float = 0.5
     close_frames: int = 3
+    arbiter_args: dict[str, Any] = field(default_factory=dict)
+    close_args: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        if self.arbiter not in ARBITERS:
+            raise UnknownName("arbiter", self.arbiter, list(ARBITERS))
         if self.on_close not in CLOSE_BEHAVIOURS:
             raise UnknownName("close behaviour", self.on_close, list(CLOSE_BEHAVIOURS))
         if self.close_frames < 1 or self.command_timeout_s <= 0:
             raise ConfigError("close_frames must be >= 1 and command_timeout_s > 0")
+
+
+@register_arbiter("direct")
+@dataclass
+class DirectTeleop:
+    """Direct teleoperation: J0..J3 from the operator, J4..J6 held (thesis 2.1.3)."""
+
+    wrist: FloatArray | None = None
+
+    def reset(self, station: RobotStation, t: float) -> None:
+        if self.wrist is None:
+            self.wrist = np.deg2rad(np.array(station.config.wrist_deg))
+
+    def step(self, station: RobotStation, cmd: OperatorCommand, t: float) -> ArbiterOutput:
+        q4 = cmd.q_arm.get(station.config.side)
+        if q4 is None:
+            return ArbiterOutput(None)
+        assert self.wrist is not None
+        return ArbiterOutput(np.concatenate([np.asarray(q4), self.wrist]))
+
+
+@register_close_behaviour("close_hand")
+@dataclass
+class CloseHand:
+    """Full teleoperation: the robot closes its hand when the operator does (thesis 3.2)."""
+
+    def start(self, station: RobotStation, t: float, reason: str) -> Mode:
+        station.robot.command_hand(station.config.side, HandCommand.CLOSE)
+        return Mode.GRASPING
+
+    def tick(self, station: RobotStation, cmd: OperatorCommand | None, t: float) -> Mode | None:
+        return None
 
 
 @dataclass
@@ -85,8 +197,10 @@ class RobotStation:
         self.last_command: OperatorCommand | None = None
         self._last_rx_t: float | None = None
         self._closed_count = 0
-        self._wrist = np.deg2rad(np.array(self.config.wrist_deg))
         self.watchdog_tripped = False
+        self.arbiter: Arbiter = ARBITERS[self.config.arbiter](**self.config.arbiter_args)
+        self.behaviour: CloseBehaviour = CLOSE_BEHAVIOURS[self.config.on_close](**self.config.close_args)
+        self.arbiter.reset(self, 0.0)
 
     # --- input ------------------------------------------------------------------------
     def receive(self, message: OperatorCommand | str | bytes, t: float) -> bool:
@@ -104,39 +218,45 @@ class RobotStation:
         self._last_rx_t = t
         return True
 
-    def _set_mode(self, t: float, mode: Mode, reason: str) -> None:
+    def set_mode(self, t: float, mode: Mode, reason: str) -> None:
+        """Enter ``mode`` at time t [s], logging the transition."""
         if mode is not self.mode:
             self.transitions.append(Transition(t, self.mode, mode, reason))
             log.info("%.3f s: %s -> %s (%s)", t, self.mode.value, mode.value, reason)
             self.mode = mode
 
+    @property
+    def command_fresh(self) -> bool:
+        return not self.watchdog_tripped and self._last_rx_t is not None
+
     # --- the 30 Hz loop ------------------------------------------------------------------
     def tick(self, t: float) -> None:
         """One control cycle at robot time t [s]."""
-        side = self.config.side
         cmd = self.last_command
         stale = self._last_rx_t is None or t - self._last_rx_t > self.config.command_timeout_s
+        if stale and self._last_rx_t is not None and not self.watchdog_tripped:
+            log.warning("%.3f s: no operator command for %.2f s, holding", t, t - self._last_rx_t)
+        self.watchdog_tripped = stale and self._last_rx_t is not None
         if self.mode is Mode.TELEOP:
-            if stale:
-                if not self.watchdog_tripped and self._last_rx_t is not None:
-                    log.warning("%.3f s: no operator command for %.2f s, holding", t, t - self._last_rx_t)
-                self.watchdog_tripped = self._last_rx_t is not None
+            if stale or cmd is None:
                 return  # the robot keeps its last goal: hold
-            self.watchdog_tripped = False
-            assert cmd is not None
-            q4 = cmd.q_arm.get(side)
-            if q4 is not None:
-                self.robot.set_arm_target(side, np.concatenate([np.asarray(q4), self._wrist]))
-            closed = cmd.hand_closed.get(side)
+            out = self.arbiter.step(self, cmd, t)
+            if out.q_arm is not None:
+                self.robot.set_arm_target(self.config.side, out.q_arm)
+            closed = cmd.hand_closed.get(self.config.side)
             self._closed_count = self._closed_count + 1 if closed else 0
             if self._closed_count >= self.config.close_frames:
-                self._on_close(t)
+                self._start_close(t, "operator closed the hand")
+            elif out.close_request is not None:
+                self._start_close(t, out.close_request)
+        elif self.mode not in (Mode.DONE, Mode.FAILED):
+            nxt = self.behaviour.tick(self, None if stale else cmd, t)
+            if nxt is not None:
+                self.set_mode(t, nxt, f"{self.config.on_close} finished")
 
-    def _on_close(self, t: float) -> None:
-        if self.config.on_close == "close_hand":
-            self.robot.command_hand(self.config.side, HandCommand.CLOSE)
-            self._set_mode(t, Mode.GRASPING, "operator closed the hand")
+    def _start_close(self, t: float, reason: str) -> None:
+        self.set_mode(t, self.behaviour.start(self, t, reason), reason)
 
     def finish(self, t: float, success: bool, reason: str) -> None:
         """Record the end of the trial (called by the scenario after the grasp check)."""
-        self._set_mode(t, Mode.DONE if success else Mode.FAILED, reason)
+        self.set_mode(t, Mode.DONE if success else Mode.FAILED, reason)
