@@ -51,10 +51,12 @@
     </body>
     <!-- Kinect v1 on a post at the far side of the table, 0.95 m from the workspace centre,
          looking back and down at it (thesis 2.2.1: "a Kinect sensor mounted on a table").
-         Vertical field of view 43 deg (Kinect v1 depth camera). -->
+         Intrinsics of the Kinect v1 depth camera, 640x480 over 57 x 43 deg
+         (cograsp.perception.depth_camera.DepthCameraSpec.mjcf_camera_attributes). -->
     <body name="kinect_post" pos="1.25 0 1.25">
       <geom class="world" type="box" size="0.03 0.14 0.02" rgba="0.1 0.1 0.1 1"/>
-      <camera name="table_kinect" pos="-0.03 0 0" xyaxes="0 -1 0 0.6 0 0.8" fovy="43"/>
+      <camera name="table_kinect" pos="-0.03 0 0" xyaxes="0 1 0 -0.6 0 0.8"
+        resolution="640 480" focalpixel="589.3667 609.2755" sensorsize="0.00064 0.00048"/>
     </body>
   </worldbody>
 </mujoco>
