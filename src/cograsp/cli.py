@@ -14,12 +14,9 @@ __all__ = ["main"]
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    from cograsp.scenarios import SCENARIOS, run_demo
+    from cograsp.scenarios import get_scenario, run_demo
 
-    if args.scenario not in SCENARIOS:
-        from cograsp.errors import UnknownName
-
-        raise UnknownName("scenario", args.scenario, list(SCENARIOS))
+    get_scenario(args.scenario)  # fail early, listing the valid scenarios
     out = Path(args.out)
     summary = run_demo(args.scenario, args.object, out, seed=args.seed)
     status = "SUCCESS" if summary["success"] else f"FAILED ({summary['failure_reason']})"

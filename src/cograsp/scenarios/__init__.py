@@ -16,26 +16,57 @@ from typing import Any
 
 from cograsp.errors import UnknownName
 from cograsp.scenarios.common import TrajectoryLog, TrialResult
-from cograsp.scenarios.scripted import run_scripted
-from cograsp.scenarios.teleop import run_teleop
 from cograsp.sim.world import World
 
-__all__ = ["SCENARIOS", "Scenario", "TrialResult", "run_demo"]
+__all__ = ["SCENARIOS", "Scenario", "TrialResult", "get_scenario", "register_scenario", "run_demo"]
 
 
 @dataclass(frozen=True)
 class Scenario:
     """run(object_name, seed=..., [recording=path]) -> (TrialResult, World, TrajectoryLog)."""
 
+    name: str
     run: Callable[..., tuple[TrialResult, World, TrajectoryLog]]
     description: str
     records: bool = False  # accepts recording=Path (an operator session)
 
 
-SCENARIOS: dict[str, Scenario] = {
-    "scripted": Scenario(run_scripted, "the robot alone, given the object's pose"),
-    "teleop": Scenario(run_teleop, "full teleoperation by a simulated operator", records=True),
-}
+SCENARIOS: dict[str, Scenario] = {}
+_loaded = False
+
+
+def register_scenario(
+    name: str, description: str, records: bool = False
+) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Decorator: register a scenario function under ``name``."""
+
+    def deco(fn: Callable[..., Any]) -> Callable[..., Any]:
+        SCENARIOS[name] = Scenario(name, fn, description, records)
+        return fn
+
+    return deco
+
+
+def load_all() -> dict[str, Scenario]:
+    """Import every scenario module of the package once (importing registers them)."""
+    global _loaded
+    if not _loaded:
+        import importlib
+        import pkgutil
+
+        for mod in pkgutil.iter_modules(__path__):
+            if mod.name != "common":
+                importlib.import_module(f"{__name__}.{mod.name}")
+        _loaded = True
+    return SCENARIOS
+
+
+def get_scenario(name: str) -> Scenario:
+    """The registered scenario ``name``; UnknownName lists the valid ones."""
+    load_all()
+    if name not in SCENARIOS:
+        raise UnknownName("scenario", name, list(SCENARIOS))
+    return SCENARIOS[name]
 
 
 def _story(result: TrialResult, log: TrajectoryLog) -> list[str]:
@@ -48,9 +79,7 @@ def _story(result: TrialResult, log: TrajectoryLog) -> list[str]:
 
 def run_demo(scenario: str, object_name: str, out: Path, seed: int = 0) -> dict[str, Any]:
     """Run a scenario, write out/summary.json and PNGs from the head camera and a side view."""
-    if scenario not in SCENARIOS:
-        raise UnknownName("scenario", scenario, list(SCENARIOS))
-    sc = SCENARIOS[scenario]
+    sc = get_scenario(scenario)
     out.mkdir(parents=True, exist_ok=True)
     extra: dict[str, Any] = {"recording": out / "session.mcap"} if sc.records else {}
     result, world, log = sc.run(object_name, seed=seed, **extra)

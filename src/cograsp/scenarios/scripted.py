@@ -16,6 +16,7 @@ from cograsp.grasping.grasp_db import plan_grasp
 from cograsp.robot.ik import solve_arm
 from cograsp.robot.interface import HandCommand
 from cograsp.robot.kinematics import fk_chest
+from cograsp.scenarios import register_scenario
 from cograsp.scenarios.common import (
     TrajectoryLog,
     TrialResult,
@@ -32,6 +33,7 @@ __all__ = ["DEFAULT_PLACEMENT", "run_scripted"]
 DEFAULT_PLACEMENT = (0.42, -0.20)
 """Footprint centre [m, world] of the object: on the table in front of the right hand."""
 
+@register_scenario("scripted", "the robot alone, given the object's pose")
 def run_scripted(
     object_name: str = "can",
     seed: int = 0,

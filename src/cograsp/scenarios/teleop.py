@@ -38,6 +38,7 @@ from cograsp.operator.hand_state import (
 from cograsp.operator.human import FRAME_RATE_HZ, OperatorObservation, SimulatedOperator
 from cograsp.operator.recording import RecordingWriter
 from cograsp.robot.interface import HandCommand
+from cograsp.scenarios import register_scenario
 from cograsp.scenarios.common import TrajectoryLog, TrialResult, shoulder_position
 from cograsp.sim.grasp_check import GraspMonitor, close_and_lift
 from cograsp.sim.robot import SimRobot
@@ -80,6 +81,7 @@ def teleop_goal(object_name: str, p_world_object: np.ndarray, yaw: float, q_tors
     return plan.T_world_grasp[:3, 3].copy()
 
 
+@register_scenario("teleop", "full teleoperation by a simulated operator", records=True)
 def run_teleop(
     object_name: str = "can",
     seed: int = 0,
