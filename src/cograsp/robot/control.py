@@ -107,7 +107,7 @@ class JointPID:
         np.multiply(e, dt, out=tmp)
         acc += tmp
         lim = self.gains.i_limit
-        np.clip(acc, -lim, lim, out=acc)
+        np.minimum(np.maximum(acc, -lim, out=acc), lim, out=acc)  # np.clip costs 2x here
         np.multiply(self._K, e, out=tau)
         np.subtract(qd_des, qd, out=tmp)
         tmp *= self._D

@@ -384,7 +384,9 @@ def build_meka_xml() -> str:
     x.line('<joint name="torso_slave_pitch" joint1="torso_j2" joint2="torso_j1" polycoef="0 1 0 0 0"/>')
     x.close("equality")
     x.open("<actuator>")
-    for a in actuators:
+    # Torso and arm motors first, hands last: the controller's slewed joints are then the
+    # contiguous actuators 0..15 (sorted() is stable, so each group keeps its order).
+    for a in sorted(actuators, key=lambda a: ("_hand_" in a, not a.startswith('<motor name="torso'))):
         x.line(a)
     x.close("actuator")
     # No MJCF rangefinder sensors on the IR sites: a rangefinder sees every geom, the robot's own

@@ -86,6 +86,8 @@ class SimRobot:
         self._joint_act = np.concatenate(
             [w.torso_actuators, w.arms["right"].actuators, w.arms["left"].actuators]
         )  # actuator ids of the 16 slewed joints, in goal order
+        if not np.array_equal(self._joint_act, np.arange(16)):
+            raise ConfigError("the model must list torso and arm motors first (model_builder)")
         self._hand_act = {side: w.arms[side].hand_actuators for side in SIDES}
         K, D, I = np.zeros(m.nu), np.zeros(m.nu), np.zeros(m.nu)
         for ids, g in (
@@ -107,6 +109,12 @@ class SimRobot:
         self._qd_des = np.zeros(m.nu)
         self._torque_mode = np.zeros(m.nu, dtype=bool)
         self._torque_sp = np.zeros(m.nu)
+        self._dt = float(m.opt.timestep)
+        self._step = self._rate * self._dt
+        self._neg_step = -self._step
+        self._q_lo = self.limiter.limits.lower
+        self._q_hi = self.limiter.limits.upper
+        self._delta = np.zeros(16)
         self.goal = np.zeros(16)
         self._prev_target = np.zeros(16)
         self.hold_current()
@@ -182,7 +190,8 @@ class SimRobot:
         q = self.world.data.qpos[self._qpos].copy()
         self.limiter.reset(q)
         self.goal = self.limiter.current.copy()
-        self._prev_target = self.goal.copy()
+        self._target[:16] = self.goal
+        self._prev_target[:] = self.goal
         self.pid.reset()
         for side in SIDES:
             self._update_hand_setpoints(side)
@@ -193,30 +202,21 @@ class SimRobot:
 
     def tick(self) -> None:
         """Compute and write this physics step's torques (call before every mj_step)."""
-        w = self.world
-        d = w.data
-        dt = w.model.opt.timestep
-        prev = self._prev_target
-        target = self._slew(dt)
-        self._prev_target = target
-        self._target[self._joint_act] = target
-        self._qd_des[self._joint_act] = (target - prev) / dt
+        d = self.world.data
+        dt = self._dt
+        target = self._target[:16]  # the slewed targets of torso and arms, in place
+        np.copyto(self._prev_target, target)
+        delta = np.subtract(self.goal, target, out=self._delta)
+        np.minimum(np.maximum(delta, self._neg_step, out=delta), self._step, out=delta)
+        target += delta
+        np.minimum(np.maximum(target, self._q_lo, out=target), self._q_hi, out=target)
+        np.multiply(delta, 1.0 / dt, out=self._qd_des[:16])  # the target's own velocity
         gravity = self._gravity @ d.qfrc_bias
         tau = self.pid.torque(
             d.actuator_length, d.actuator_velocity, self._target, self._qd_des, gravity, dt
         )
         apply_torque_mode(tau, gravity, self._torque_mode, self._torque_sp)
         np.minimum(np.maximum(tau, self._lo, out=tau), self._hi, out=d.ctrl)
-
-    def _slew(self, dt: float) -> FloatArray:
-        """Per-joint slew-rate limit (arms and torso differ) and clip into the limits."""
-        lim = self.limiter
-        step = self._rate * dt
-        cur = np.minimum(np.maximum(self.goal - lim.current, -step), step)
-        cur += lim.current
-        np.minimum(np.maximum(cur, lim.limits.lower, out=cur), lim.limits.upper, out=cur)
-        lim.current = cur
-        return cur
 
     def run(self, seconds: float) -> None:
         """Run control and physics for ``seconds`` of simulated time."""
@@ -278,7 +278,7 @@ class SimRobot:
         q = self.world.data.qpos[self.world.arms[side].qpos]
         sl = self._slices[side]
         return bool(
-            np.all(np.abs(self.limiter.current[sl] - self.goal[sl]) < 1e-9)
+            np.all(np.abs(self._target[sl] - self.goal[sl]) < 1e-9)
             and np.all(np.abs(q - self.goal[sl]) < tol)
         )
 

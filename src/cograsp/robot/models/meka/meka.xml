@@ -257,11 +257,6 @@
     <motor name="right_arm_j4" joint="right_arm_j4" ctrlrange="-8 8"/>
     <motor name="right_arm_j5" joint="right_arm_j5" ctrlrange="-4 4"/>
     <motor name="right_arm_j6" joint="right_arm_j6" ctrlrange="-4 4"/>
-    <motor name="right_hand_j2" tendon="right_hand_j2" ctrlrange="-0.5 0.5"/>
-    <motor name="right_hand_j3" tendon="right_hand_j3" ctrlrange="-0.5 0.5"/>
-    <motor name="right_hand_j4" tendon="right_hand_j4" ctrlrange="-0.5 0.5"/>
-    <motor name="right_hand_j0" joint="right_hand_thumb_roll" ctrlrange="-0.5 0.5"/>
-    <motor name="right_hand_j1" tendon="right_hand_j1" ctrlrange="-0.5 0.5"/>
     <motor name="left_arm_j0" joint="left_arm_j0" ctrlrange="-40 40"/>
     <motor name="left_arm_j1" joint="left_arm_j1" ctrlrange="-40 40"/>
     <motor name="left_arm_j2" joint="left_arm_j2" ctrlrange="-20 20"/>
@@ -269,6 +264,11 @@
     <motor name="left_arm_j4" joint="left_arm_j4" ctrlrange="-8 8"/>
     <motor name="left_arm_j5" joint="left_arm_j5" ctrlrange="-4 4"/>
     <motor name="left_arm_j6" joint="left_arm_j6" ctrlrange="-4 4"/>
+    <motor name="right_hand_j2" tendon="right_hand_j2" ctrlrange="-0.5 0.5"/>
+    <motor name="right_hand_j3" tendon="right_hand_j3" ctrlrange="-0.5 0.5"/>
+    <motor name="right_hand_j4" tendon="right_hand_j4" ctrlrange="-0.5 0.5"/>
+    <motor name="right_hand_j0" joint="right_hand_thumb_roll" ctrlrange="-0.5 0.5"/>
+    <motor name="right_hand_j1" tendon="right_hand_j1" ctrlrange="-0.5 0.5"/>
     <motor name="left_hand_j2" tendon="left_hand_j2" ctrlrange="-0.5 0.5"/>
     <motor name="left_hand_j3" tendon="left_hand_j3" ctrlrange="-0.5 0.5"/>
     <motor name="left_hand_j4" tendon="left_hand_j4" ctrlrange="-0.5 0.5"/>

@@ -4,6 +4,12 @@
 <mujoco model="meka_tabletop">
   <include file="meka.xml"/>
 
+  <!-- Objects resting on the table fall asleep (MuJoCo island sleeping) and wake when touched
+       or moved: their contacts cost nothing while the robot is elsewhere. -->
+  <option>
+    <flag sleep="enable"/>
+  </option>
+
   <statistic center="0.4 0 0.9" extent="1.2"/>
   <visual>
     <headlight diffuse="0.5 0.5 0.5" ambient="0.3 0.3 0.3" specular="0 0 0"/>
