@@ -42,7 +42,10 @@ def test_reproduce_list_names_experiments(capsys: pytest.CaptureFixture[str]) ->
 
 def test_reproduce_quick_writes_thesis_and_measured(tmp_path: Path) -> None:
     """A quick reproduction writes <id>.json with thesis, measured, trials, seed, and a PNG."""
-    assert main(["reproduce", "graspability", "--quick", "--workers", "2", "--out", str(tmp_path)]) == 0
+    assert (
+        main(["reproduce", "graspability", "--quick", "--workers", "2", "--out", str(tmp_path)])
+        == 0
+    )
     doc = json.loads((tmp_path / "graspability.json").read_text())
     assert {"thesis", "measured", "trials", "seed"} <= set(doc)
     assert set(doc["thesis"]["success"]) == set(doc["measured"]["success"])

@@ -65,7 +65,9 @@ def test_slew_rate_limits_commanded_speed() -> None:
     lim = CommandLimiter(arm_limits(), rate=np.deg2rad(30.0))
     lim.reset(np.zeros(7))
     out = lim.step(np.full(7, 3.0), dt=0.1)
-    assert np.allclose(np.abs(out), np.minimum(np.deg2rad(3.0), np.abs(arm_limits().clip(np.full(7, 3.0)))))
+    assert np.allclose(
+        np.abs(out), np.minimum(np.deg2rad(3.0), np.abs(arm_limits().clip(np.full(7, 3.0))))
+    )
 
 
 def test_limiter_never_exceeds_limits_whatever_the_input() -> None:

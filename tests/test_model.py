@@ -30,13 +30,20 @@ def _step_randomly(world: World, seconds: float, seed: int) -> None:
 def test_scene_steps_one_second_without_warnings(scene: str) -> None:
     """Every scene loads and steps 1 s under random bounded control with zero MuJoCo warnings."""
     objects = (
-        tuple(ObjectPlacement(n, 0.35 + 0.12 * (i % 3), -0.3 + 0.15 * (i // 3)) for i, n in enumerate(object_names()))
+        tuple(
+            ObjectPlacement(n, 0.35 + 0.12 * (i % 3), -0.3 + 0.15 * (i // 3))
+            for i, n in enumerate(object_names())
+        )
         if scene == "tabletop"
         else ()
     )
     world = World(WorldConfig(scene=scene, objects=objects))
     _step_randomly(world, 1.0, seed=3)
-    warnings = {mujoco.mjtWarning(i).name: int(w.number) for i, w in enumerate(world.data.warning) if w.number}
+    warnings = {
+        mujoco.mjtWarning(i).name: int(w.number)
+        for i, w in enumerate(world.data.warning)
+        if w.number
+    }
     assert warnings == {}
     assert np.all(np.isfinite(world.data.qpos))
 
@@ -57,7 +64,11 @@ def test_link_inertias_are_physical() -> None:
         if m.body_mass[b] == 0:
             continue
         assert np.all(I > 0)
-        assert I[0] + I[1] >= I[2] - 1e-12 and I[1] + I[2] >= I[0] - 1e-12 and I[0] + I[2] >= I[1] - 1e-12
+        assert (
+            I[0] + I[1] >= I[2] - 1e-12
+            and I[1] + I[2] >= I[0] - 1e-12
+            and I[0] + I[2] >= I[1] - 1e-12
+        )
 
 
 def test_model_has_cameras_sites_and_home() -> None:

@@ -15,13 +15,17 @@ from cograsp.stations.messages import OperatorCommand
 from cograsp.stations.robot_station import Mode, RobotStation, RobotStationConfig
 
 
-def _cmd(seq: int, q=(0.5, 0.2, 0.0, 1.2), closed: bool | None = False, t: float | None = None) -> OperatorCommand:
+def _cmd(
+    seq: int, q=(0.5, 0.2, 0.0, 1.2), closed: bool | None = False, t: float | None = None
+) -> OperatorCommand:
     return OperatorCommand(seq / 30 if t is None else t, seq, {"right": q}, {"right": closed})
 
 
 def test_command_json_round_trip() -> None:
     """A command survives to_json / from_json unchanged."""
-    c = OperatorCommand(1.5, 7, {"right": (0.1, 0.2, 0.3, 0.4), "left": None}, {"right": True}, True, "stop")
+    c = OperatorCommand(
+        1.5, 7, {"right": (0.1, 0.2, 0.3, 0.4), "left": None}, {"right": True}, True, "stop"
+    )
     assert OperatorCommand.from_json(c.to_json()) == c
 
 
@@ -57,7 +61,7 @@ def test_malformed_messages_are_dropped_and_robot_unharmed(station) -> None:
     """Garbage on the link is dropped with a logged reason; the arm stays within its limits."""
     st, robot, world = station
     rng = np.random.default_rng(0)
-    for k in range(200):
+    for _ in range(200):
         junk = rng.bytes(int(rng.integers(1, 300)))
         assert not st.receive(junk, world.time)
         st.tick(world.time)

@@ -57,9 +57,15 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     out = Path(args.out)
     for exp_id in ids:
         doc = run_experiment(exp_id, out, quick=args.quick, workers=args.workers, seed=args.seed)
-        console.print(f"[bold]{exp_id}[/bold]: {len(doc['trials'])} trials in {doc['wall_s']:.1f} s")
-        console.print(f"  thesis:   {json.dumps(doc['thesis'].get('success', doc['thesis']))[:300]}")
-        console.print(f"  measured: {json.dumps(doc['measured'].get('success', doc['measured']))[:300]}")
+        console.print(
+            f"[bold]{exp_id}[/bold]: {len(doc['trials'])} trials in {doc['wall_s']:.1f} s"
+        )
+        console.print(
+            f"  thesis:   {json.dumps(doc['thesis'].get('success', doc['thesis']))[:300]}"
+        )
+        console.print(
+            f"  measured: {json.dumps(doc['measured'].get('success', doc['measured']))[:300]}"
+        )
         console.print(f"  wrote {out / (exp_id + '.json')} and {out / (exp_id + '.png')}")
     return 0
 
@@ -90,9 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
 
     d = sub.add_parser("demo", help="run one scenario headless and write a summary and images")
-    d.add_argument(
-        "--scenario", default="scripted", help="scripted | teleop (default: scripted)"
-    )
+    d.add_argument("--scenario", default="scripted", help="scripted | teleop (default: scripted)")
     d.add_argument("--object", default="can", help="catalog object (default: can)")
     d.add_argument("--out", default="out/demo", help="output directory (default: out/demo)")
     d.add_argument("--seed", type=int, default=0)

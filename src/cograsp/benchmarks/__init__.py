@@ -40,7 +40,9 @@ BENCHMARKS: dict[str, Benchmark] = {}
 _loaded = False
 
 
-def register(name: str, description: str) -> Callable[[Callable[[bool], JSON]], Callable[[bool], JSON]]:
+def register(
+    name: str, description: str
+) -> Callable[[Callable[[bool], JSON]], Callable[[bool], JSON]]:
     """Decorator: register ``fn(quick) -> JSON`` as benchmark ``name``."""
 
     def deco(fn: Callable[[bool], JSON]) -> Callable[[bool], JSON]:

@@ -27,7 +27,9 @@ def trial_specs(exp: Experiment, quick: bool, seed: int) -> list[TrialSpec]:
     """The experiment's trials with their seeds."""
     params = list(exp.plan(quick))
     seeds = np.random.SeedSequence(seed).generate_state(len(params), dtype=np.uint32)
-    return [TrialSpec(i, dict(p), int(s)) for i, (p, s) in enumerate(zip(params, seeds, strict=True))]
+    return [
+        TrialSpec(i, dict(p), int(s)) for i, (p, s) in enumerate(zip(params, seeds, strict=True))
+    ]
 
 
 def _run_one(exp_id: str, spec: TrialSpec) -> tuple[int, dict[str, Any]]:

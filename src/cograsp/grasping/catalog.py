@@ -62,7 +62,9 @@ def _box(sx: float, sy: float, sz: float, x: float = 0.0, y: float = 0.0, z0: fl
     return Part("box", (sx / 2, sy / 2, sz / 2), (x, y, z0 + sz / 2))
 
 
-def _ring(r_out: float, r_in: float, h: float, n: int, z0: float = 0.0, tilt: float = 0.0) -> tuple[Part, ...]:
+def _ring(
+    r_out: float, r_in: float, h: float, n: int, z0: float = 0.0, tilt: float = 0.0
+) -> tuple[Part, ...]:
     """A tube (tape roll, bowl wall) as n boxes around the z axis; tilt [rad] leans them out."""
     parts = []
     t = r_out - r_in

@@ -52,10 +52,16 @@ class GraspTemplate:
 
 
 GRASP_CLASSES: dict[str, GraspTemplate] = {
-    "side": GraspTemplate(standoff=0.006, along=0.032, height_fraction=0.5, max_height=0.07, pregrasp=0.08),
-    "top": GraspTemplate(standoff=0.01, along=0.045, height_fraction=1.0, max_height=1.0, pregrasp=0.08),
+    "side": GraspTemplate(
+        standoff=0.006, along=0.032, height_fraction=0.5, max_height=0.07, pregrasp=0.08
+    ),
+    "top": GraspTemplate(
+        standoff=0.01, along=0.045, height_fraction=1.0, max_height=1.0, pregrasp=0.08
+    ),
     # a wide open object (bowl): pinch the near rim, thumb outside, fingers inside
-    "rim": GraspTemplate(standoff=0.01, along=0.05, height_fraction=1.0, max_height=1.0, pregrasp=0.08),
+    "rim": GraspTemplate(
+        standoff=0.01, along=0.05, height_fraction=1.0, max_height=1.0, pregrasp=0.08
+    ),
 }
 
 
@@ -87,7 +93,9 @@ class GraspPlan:
 
 
 def _footprint_radius(obj: ObjectSpec, direction_obj: FloatArray) -> float:
-    """Half-extent [m] of the object's footprint along a horizontal unit direction (object frame)."""
+    """Half-extent [m] of the object's footprint along a horizontal unit direction.
+
+    direction_obj: (3,) in the object frame."""
     r = 0.0
     for part in obj.parts:
         px, py = part.pos[0], part.pos[1]

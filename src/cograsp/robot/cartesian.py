@@ -65,7 +65,10 @@ def move_tool(
     for _ in range(iterations):
         T, J = arm_jacobian(q, side)
         err = np.concatenate(
-            [T_armbase_target[:3, 3] - T[:3, 3], orientation_error(T[:3, :3], T_armbase_target[:3, :3])]
+            [
+                T_armbase_target[:3, 3] - T[:3, 3],
+                orientation_error(T[:3, :3], T_armbase_target[:3, :3]),
+            ]
         )
         if np.linalg.norm(err[:3]) < tol and np.linalg.norm(err[3:]) < 10 * tol:
             break

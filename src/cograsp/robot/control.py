@@ -136,7 +136,9 @@ TORQUE_MODE_ACTUATORS = np.array([False, True, True, True, True])
 thumb roll) keeps its posture (thesis 3.1)."""
 
 
-def apply_torque_mode(tau: FloatArray, gravity: FloatArray, mask: FloatArray, torque: FloatArray) -> None:
+def apply_torque_mode(
+    tau: FloatArray, gravity: FloatArray, mask: FloatArray, torque: FloatArray
+) -> None:
     """Eq. 3.3 in place: ``tau = tau_d + G`` where ``mask`` is set, eq. 3.2's tau elsewhere."""
     np.copyto(tau, torque + gravity, where=mask)
 

@@ -49,12 +49,15 @@ _CALIBRATED_ARM = (  # Meka A2R2 calibrated ranges, 2011 (meka-robot.md)
     (-58.8, 58.8),
     (-61.3, 61.3),
 )
-_THESIS_ARM = (  # thesis Table 3.1 for J0-J3; J4-J6 from the calibrated profile
-    (-47.0, 197.0),
-    (-77.0, 77.0),
-    (0.0, 144.0),
-    (-80.0, 125.0),
-) + _CALIBRATED_ARM[4:]
+_THESIS_ARM = (
+    (  # thesis Table 3.1 for J0-J3; J4-J6 from the calibrated profile
+        (-47.0, 197.0),
+        (-77.0, 77.0),
+        (0.0, 144.0),
+        (-80.0, 125.0),
+    )
+    + _CALIBRATED_ARM[4:]
+)
 
 ARM_LIMITS_DEG: dict[str, tuple[tuple[float, float], ...]] = {
     "calibrated": _CALIBRATED_ARM,
@@ -141,9 +144,7 @@ class CommandLimiter:
         """Move the held target toward ``target`` [rad] by at most rate*dt; return it."""
         target = np.asarray(target, dtype=float)
         if target.shape != self.current.shape:
-            raise ConfigError(
-                f"command has shape {target.shape}, expected {self.current.shape}"
-            )
+            raise ConfigError(f"command has shape {target.shape}, expected {self.current.shape}")
         goal = np.where(np.isfinite(target), target, self.current)
         step = np.clip(goal - self.current, -self.rate * dt, self.rate * dt)
         self.current = self.limits.clip(self.current + step)

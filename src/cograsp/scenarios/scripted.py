@@ -33,6 +33,7 @@ __all__ = ["DEFAULT_PLACEMENT", "run_scripted"]
 DEFAULT_PLACEMENT = (0.42, -0.20)
 """Footprint centre [m, world] of the object: on the table in front of the right hand."""
 
+
 @register_scenario("scripted", "the robot alone, given the object's pose")
 def run_scripted(
     object_name: str = "can",
@@ -88,7 +89,9 @@ def run_scripted(
     details["wall_time_s"] = time.perf_counter() - wall
     details["placement"] = [place.x, place.y, place.yaw]
     return (
-        TrialResult("scripted", object_name, grasp.success, world.time, grasp.failure_reason, seed, details),
+        TrialResult(
+            "scripted", object_name, grasp.success, world.time, grasp.failure_reason, seed, details
+        ),
         world,
         log,
     )

@@ -74,7 +74,9 @@ def _sense_hand(closed: bool, rng: np.random.Generator) -> HandState:
     return classify_hand(cloud.cloud, cloud.p_hand_joint).state
 
 
-def teleop_goal(object_name: str, p_world_object: np.ndarray, yaw: float, q_torso: np.ndarray) -> np.ndarray:
+def teleop_goal(
+    object_name: str, p_world_object: np.ndarray, yaw: float, q_torso: np.ndarray
+) -> np.ndarray:
     """Where the operator wants the robot's tool point: the grasp-from-above pose (3,) [m]."""
     top = replace(get_object(object_name), grasp_class="top")
     plan = plan_grasp(top, p_world_object, yaw, shoulder_position(q_torso), TABLE_TOP_Z)
@@ -153,7 +155,12 @@ def run_teleop(
     if station.mode is not Mode.GRASPING:
         station.finish(world.time, False, "operator never closed the hand")
         result = TrialResult(
-            "teleop", object_name, False, world.time, "missed", seed,
+            "teleop",
+            object_name,
+            False,
+            world.time,
+            "missed",
+            seed,
             {"message": "the operator did not close the hand in time", "subject": subject},
         )
         return result, world, log
@@ -176,7 +183,9 @@ def run_teleop(
         "wall_time_s": time.perf_counter() - wall,
     }
     return (
-        TrialResult("teleop", object_name, grasp.success, world.time, grasp.failure_reason, seed, details),
+        TrialResult(
+            "teleop", object_name, grasp.success, world.time, grasp.failure_reason, seed, details
+        ),
         world,
         log,
     )

@@ -41,7 +41,9 @@ class DepthCapture:
 class DepthCamera:
     """The table Kinect of the scene (or any MJCF camera) as a Kinect v1 depth sensor."""
 
-    def __init__(self, world: World, camera: str = "table_kinect", spec: DepthCameraSpec | None = None) -> None:
+    def __init__(
+        self, world: World, camera: str = "table_kinect", spec: DepthCameraSpec | None = None
+    ) -> None:
         self.world = world
         self.camera = camera
         self.spec = spec or DepthCameraSpec()
@@ -89,4 +91,3 @@ def render_rgb(world: World, camera: str, height: int = 480, width: int = 640) -
         return np.asarray(renderer.render())  # type: ignore[attr-defined]
     finally:
         renderer.close()  # type: ignore[attr-defined]
-

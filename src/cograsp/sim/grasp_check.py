@@ -61,7 +61,9 @@ class GraspResult:
 class GraspMonitor:
     """Watches an approach for collisions and pushes; call :meth:`observe` every control tick."""
 
-    def __init__(self, robot: SimRobot, body_name: str, criteria: GraspCriteria | None = None) -> None:
+    def __init__(
+        self, robot: SimRobot, body_name: str, criteria: GraspCriteria | None = None
+    ) -> None:
         self.robot = robot
         self.world = robot.world
         self.body = body_name
@@ -88,7 +90,9 @@ class GraspMonitor:
         return None
 
 
-def _run_observing(robot: SimRobot, seconds: float, monitor: GraspMonitor | None, every: int = 10) -> None:
+def _run_observing(
+    robot: SimRobot, seconds: float, monitor: GraspMonitor | None, every: int = 10
+) -> None:
     n = max(1, int(round(seconds / robot.world.model.opt.timestep)))
     for k in range(n):
         robot.tick()

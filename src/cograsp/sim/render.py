@@ -61,8 +61,9 @@ def make_renderer(model: object, height: int = 480, width: int = 640) -> object:
         return mujoco.Renderer(model, height=height, width=width)  # type: ignore[arg-type]
     except Exception as exc:  # the GL stack raises many kinds of errors
         hint = (
-            "set MUJOCO_GL=egl (or import cograsp before mujoco); otherwise install Debian's libegl1 libegl-mesa0 libgl1-mesa-dri (EGL) or libosmesa6 and run "
-            "with MUJOCO_GL=osmesa"
+            "set MUJOCO_GL=egl (or import cograsp before mujoco); otherwise install Debian's "
+            "libegl1 libegl-mesa0 libgl1-mesa-dri (EGL) or libosmesa6 and run with "
+            "MUJOCO_GL=osmesa"
         )
         raise RenderingUnavailable(
             f"offscreen rendering with MUJOCO_GL={backend} failed ({exc}); {hint}"

@@ -62,8 +62,6 @@ class SimRobot:
         self.world = world
         self.profile = profile
         self.arm_limits = arm_limits(profile)
-        rate = float(np.deg2rad(slew_rate_deg_s))
-        d = world.data
         w = world
         # The 16 position-controlled joints in one vector: torso yaw, pitch, right arm 7, left 7.
         self._slices = {"torso": slice(0, 2), "right": slice(2, 9), "left": slice(9, 16)}
@@ -77,7 +75,10 @@ class SimRobot:
             rate=1.0,
         )
         self._rate = np.concatenate(
-            [np.full(2, np.deg2rad(torso_slew_rate_deg_s)), np.full(14, np.deg2rad(slew_rate_deg_s))]
+            [
+                np.full(2, np.deg2rad(torso_slew_rate_deg_s)),
+                np.full(14, np.deg2rad(slew_rate_deg_s)),
+            ]
         )
         m = w.model
         # All actuators in MuJoCo's order. Joint and tendon actuators alike report their

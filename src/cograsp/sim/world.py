@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -162,15 +161,17 @@ class World:
         self.torso_dof = np.array([m.jnt_dofadr[m.joint(f"torso_j{i}").id] for i in range(3)])
         self.torso_actuators = np.array([m.actuator(f"torso_j{i}").id for i in range(2)])
         self.robot_body_ids = frozenset(
-            b for b in range(m.nbody) if m.body(b).name and not m.body(b).name.startswith("obj_")
-            and b != 0 and m.body(b).name not in ("table", "kinect_post")
+            b
+            for b in range(m.nbody)
+            if m.body(b).name
+            and not m.body(b).name.startswith("obj_")
+            and b != 0
+            and m.body(b).name not in ("table", "kinect_post")
         )
         table = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table_top")
         self.table_geom = int(table)  # -1 in scenes without a table
         self._obj_body = {name: m.body(name).id for name in self.objects}
-        self._obj_qpos = {
-            name: m.jnt_qposadr[m.joint(f"{name}_joint").id] for name in self.objects
-        }
+        self._obj_qpos = {name: m.jnt_qposadr[m.joint(f"{name}_joint").id] for name in self.objects}
         self._obj_dof = {name: m.jnt_dofadr[m.joint(f"{name}_joint").id] for name in self.objects}
         self.reset()
 
@@ -191,9 +192,7 @@ class World:
         hand_bodies = {b for b in range(m.nbody) if self._descends(b, hand_root)}
         link0 = m.body(f"{side}_arm_link0").id
         arm_bodies = {b for b in range(m.nbody) if self._descends(b, link0)} - hand_bodies
-        ir = (
-            tuple(m.site(f"right_ir{k}").id for k in (1, 2, 3)) if side == "right" else ()
-        )
+        ir = tuple(m.site(f"right_ir{k}").id for k in (1, 2, 3)) if side == "right" else ()
         return ArmIndex(
             qpos=np.array([m.jnt_qposadr[j.id] for j in joints]),
             dof=np.array([m.jnt_dofadr[j.id] for j in joints]),
@@ -297,7 +296,9 @@ class World:
         ob = self._obj_body[body_name]
         hand = self.arms[side].hand_body_ids
         return sum(
-            f for b1, b2, f in self.contacts() if (b1 == ob and b2 in hand) or (b2 == ob and b1 in hand)
+            f
+            for b1, b2, f in self.contacts()
+            if (b1 == ob and b2 in hand) or (b2 == ob and b1 in hand)
         )
 
     def hand_contact_count(self, side: Side, body_name: str) -> int:
@@ -353,11 +354,12 @@ class World:
         return out
 
 
-def object_placement_on_slot(name: str, slot: str = "slot_right", yaw: float = 0.0) -> ObjectPlacement:
+def object_placement_on_slot(
+    name: str, slot: str = "slot_right", yaw: float = 0.0
+) -> ObjectPlacement:
     """An object on one of the scene's named table slots."""
     slots = {"slot_right": (0.45, -0.18), "slot_center": (0.50, 0.0), "slot_left": (0.45, 0.18)}
     if slot not in slots:
         raise UnknownName("table slot", slot, list(slots))
     x, y = slots[slot]
     return ObjectPlacement(name, x, y, yaw)
-

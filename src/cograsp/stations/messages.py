@@ -57,7 +57,9 @@ class OperatorCommand:
     def from_json(cls, text: str | bytes) -> OperatorCommand:
         """Parse and validate; InvalidMessage names the first field that is wrong."""
         if len(text) > MAX_MESSAGE_BYTES:
-            raise InvalidMessage(f"operator command of {len(text)} bytes exceeds {MAX_MESSAGE_BYTES}")
+            raise InvalidMessage(
+                f"operator command of {len(text)} bytes exceeds {MAX_MESSAGE_BYTES}"
+            )
         try:
             raw = json.loads(text)
         except (ValueError, UnicodeDecodeError) as exc:
@@ -86,7 +88,9 @@ class OperatorCommand:
             vals = []
             for k, v in enumerate(q):
                 if not isinstance(v, int | float) or isinstance(v, bool) or not math.isfinite(v):
-                    raise InvalidMessage(f"field 'q_arm.{side}[{k}]' must be a finite angle, got {v!r}")
+                    raise InvalidMessage(
+                        f"field 'q_arm.{side}[{k}]' must be a finite angle, got {v!r}"
+                    )
                 vals.append(float(v))
             q_arm[side] = (vals[0], vals[1], vals[2], vals[3])
         hand: dict[str, bool | None] = {}

@@ -199,14 +199,20 @@ class RobotStation:
         self._closed_count = 0
         self.watchdog_tripped = False
         self.arbiter: Arbiter = ARBITERS[self.config.arbiter](**self.config.arbiter_args)
-        self.behaviour: CloseBehaviour = CLOSE_BEHAVIOURS[self.config.on_close](**self.config.close_args)
+        self.behaviour: CloseBehaviour = CLOSE_BEHAVIOURS[self.config.on_close](
+            **self.config.close_args
+        )
         self.arbiter.reset(self, 0.0)
 
     # --- input ------------------------------------------------------------------------
     def receive(self, message: OperatorCommand | str | bytes, t: float) -> bool:
         """Take one message at robot time t [s]; False (and a logged reason) if it is invalid."""
         try:
-            cmd = message if isinstance(message, OperatorCommand) else OperatorCommand.from_json(message)
+            cmd = (
+                message
+                if isinstance(message, OperatorCommand)
+                else OperatorCommand.from_json(message)
+            )
         except InvalidMessage as exc:
             self.rejected.append(str(exc))
             log.warning("robot station dropped a message: %s", exc)
