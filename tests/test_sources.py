@@ -74,3 +74,23 @@ def test_frame_list_rejects_other_objects() -> None:
     """Items that are neither frames nor events are refused at construction."""
     with pytest.raises(ConfigError, match="items\\[0\\]"):
         FrameListSource(["not a frame"])  # type: ignore[list-item]
+
+
+def test_simulated_operator_is_a_registered_source() -> None:
+    """open_source('simulated') yields 30 Hz frames; the person moves once they see the robot."""
+    from cograsp.operator.human import OperatorObservation
+    from cograsp.operator.skeleton import Joint
+
+    goal = np.array([0.40, -0.25, 0.85])
+    T_cam = np.eye(4)
+    T_cam[:3, 3] = (0.1, 0.0, 1.5)
+    frames = []
+    with open_source("simulated", subject="subject1", seed=3, goal_world=goal) as src:
+        for _ in range(90):
+            src.observe(OperatorObservation(np.array([0.2, -0.25, 0.75]), T_cam))
+            frames.append(src.read())
+    t = [f.timestamp_s for f in frames]
+    assert np.allclose(np.diff(t), 1 / 30)
+    hand = np.array([f.position(Joint.RIGHT_HAND) for f in frames])
+    assert np.all(np.isfinite(hand[np.array([f.tracked(Joint.RIGHT_HAND) for f in frames])]))
+    assert np.linalg.norm(hand[-1] - hand[0]) > 0.05  # the person moved toward the goal

@@ -122,7 +122,10 @@ SourceFactory = Callable[..., SkeletonSource]
 SOURCES: dict[str, SourceFactory] = {}
 """The registry: source kind -> factory(**params) returning an unconnected source."""
 
-LAZY_SOURCES: dict[str, str] = {"replay": "cograsp.operator.recording"}
+LAZY_SOURCES: dict[str, str] = {
+    "replay": "cograsp.operator.recording",
+    "simulated": "cograsp.operator.simulated_source",
+}
 """Kinds whose module registers them on import: kind -> module imported on first use."""
 
 F = TypeVar("F", bound=SourceFactory)

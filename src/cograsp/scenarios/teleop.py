@@ -11,32 +11,25 @@ The operator aims the robot hand where a grasp from above needs it (the grasp da
 ``top`` pose): with the wrist held, the palm faces down when the forearm is level, so full
 teleoperation can only grasp from above (issue: known objects).
 
-Hand-state clouds: generating a 640x480 operator cloud costs ~35 ms, so each worker renders a
-bank of labelled clouds once (open and closed, fresh hand size, pose jitter and depth noise
-each) and every frame classifies a cloud drawn from the bank for the operator's true state:
-the classifier runs on real clouds at 30 Hz, and its misclassifications reach the robot.
+The operator is read through the skeleton-source interface (``open_source("simulated")``),
+as a live tracker or a recording would be; the hand state is classified every frame from the
+operator's hand cloud (see :mod:`cograsp.operator.simulated_source`).
 """
 
 from __future__ import annotations
 
 import time
 from dataclasses import replace
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
 from cograsp.grasping.catalog import get_object
 from cograsp.grasping.grasp_db import plan_grasp
-from cograsp.operator.hand_state import (
-    HandPose,
-    HandState,
-    OperatorCloud,
-    OperatorCloudModel,
-    classify_hand,
-)
-from cograsp.operator.human import FRAME_RATE_HZ, OperatorObservation, SimulatedOperator
+from cograsp.operator.hand_state import classify_hand
+from cograsp.operator.human import FRAME_RATE_HZ, OperatorObservation
 from cograsp.operator.recording import RecordingWriter
+from cograsp.operator.simulated_source import SimulatedOperatorSource
 from cograsp.robot.interface import HandCommand
 from cograsp.scenarios import register_scenario
 from cograsp.scenarios.common import TrajectoryLog, TrialResult, shoulder_position
@@ -51,27 +44,7 @@ __all__ = ["TELEOP_PLACEMENT", "run_teleop", "teleop_goal"]
 TELEOP_PLACEMENT = (0.42, -0.25)
 """Object footprint centre [m, world] for teleoperation trials: in front of the right arm."""
 
-HAND_CLOUD_BANK = 24  # clouds per hand state in a worker's bank
 TELEOP_TIMEOUT_S = 40.0  # the operator gives up after this long (thesis trials took ~30 s)
-
-
-@lru_cache(maxsize=1)
-def _cloud_bank(seed: int = 0) -> dict[bool, tuple[OperatorCloud, ...]]:
-    rng = np.random.default_rng(seed)
-    model = OperatorCloudModel(seed=seed)
-    return {
-        closed: tuple(
-            model.sample(HandPose(closed, float(rng.normal(0.0, 10.0)), "tilt"), rng)
-            for _ in range(HAND_CLOUD_BANK)
-        )
-        for closed in (False, True)
-    }
-
-
-def _sense_hand(closed: bool, rng: np.random.Generator) -> HandState:
-    bank = _cloud_bank()[closed]
-    cloud = bank[int(rng.integers(len(bank)))]
-    return classify_hand(cloud.cloud, cloud.p_hand_joint).state
 
 
 def teleop_goal(
@@ -108,11 +81,13 @@ def run_teleop(
     ops = OperatorStation(filter_name=filter_name)
     q_home = robot.state().q_arm["right"]
     ops.reset_arm(q_home[:4], robot.state().q_arm["left"][:4])
-    operator = SimulatedOperator(subject, np.random.default_rng(rng.integers(2**32)))
     p_obj, _ = world.object_pose(place.body_name)
     goal = teleop_goal(object_name, p_obj, yaw, robot.state().q_torso)
-    operator.reset(goal, 0.0, q_arm=q_home[:4])
-    sense_rng = np.random.default_rng(rng.integers(2**32))
+    source = SimulatedOperatorSource(
+        subject, seed=int(rng.integers(2**32)), goal_world=goal, q_arm=q_home[:4]
+    )
+    source.connect()
+    operator = source.operator
     monitor = GraspMonitor(robot, place.body_name)
     log = TrajectoryLog()
     log.event(0.0, "teleoperation")
@@ -123,23 +98,25 @@ def run_teleop(
     frame_no = 0
     try:
         while world.time < TELEOP_TIMEOUT_S and station.mode is Mode.TELEOP:
-            t = frame_no * dt_frame
             frame_no += 1
             T_cam = np.eye(4)
             T_cam[:3, 3] = world.data.cam_xpos[cam]
             T_cam[:3, :3] = world.data.cam_xmat[cam].reshape(3, 3)
-            obs = OperatorObservation(world.tool_pose("right")[:3, 3], T_cam)
-            frame, closed = operator.step(t, obs)
-            hand = _sense_hand(closed, sense_rng)
+            source.observe(OperatorObservation(world.tool_pose("right")[:3, 3], T_cam))
+            frame = source.read()
+            cloud = source.hand_cloud()
+            hand = classify_hand(cloud.cloud, cloud.p_hand_joint).state
             cmd = ops.step(frame, hand_right=hand)
             station.receive(cmd.to_json(), world.time)
             station.tick(world.time)
             if writer is not None:
                 writer.write_frame(frame)
-                writer.write_hand_state(t, "right", hand.value, operator_closed=closed)
+                writer.write_hand_state(
+                    frame.timestamp_s, "right", hand.value, operator_closed=source.closed
+                )
                 q4 = cmd.q_arm.get("right")
                 if q4 is not None:
-                    writer.write_command(t, "right", list(q4))
+                    writer.write_command(frame.timestamp_s, "right", list(q4))
             # physics until the next tracker frame
             t_next = frame_no * dt_frame
             while world.time < t_next - 1e-9:
@@ -150,6 +127,7 @@ def run_teleop(
                     monitor.observe()
             log.sample(robot)
     finally:
+        source.close()
         if writer is not None:
             writer.close()
     if station.mode is not Mode.GRASPING:
