@@ -77,10 +77,19 @@ FINGER_DAMPING = 0.01
 FINGER_ARMATURE = 2e-4  # reflected tendon-motor inertia (assumed)
 HAND_TORQUE_LIMIT = 0.5  # N m at the tendon motor; grasping uses 0.12 (thesis 3.1)
 
-# IR sensor sites (thesis 2.3.1, Fig. 2.23; docs/conventions.md): on the palm, looking along
-# the palm normal (+y_tool). Sensor 2 is the reference, 1 and 3 are 4.5 cm from it.
+# IR sensor sites (thesis 2.3.1, Fig. 2.23; docs/conventions.md), looking along the palm
+# normal (+y_tool). Sensor 2 is the reference, 1 and 3 are 4.5 cm from it.
 IR_SPACING = 0.045  # "the ideal distance is 4-5 cm" (thesis 2.3.1)
-IR2_POS = (0.0, PALM_HALF[1] + 0.004, -0.025)  # 3.2 cm from the palm hollow (3-4.5 cm)
+IR_TO_HOLLOW = 0.045
+"""Sensor to the hollow of the palm along the viewing axis [m]: thesis 3.4.3, "3 - 4.5cm". The
+sensors sit on a bracket behind the palm plane, so that at the pre-grasp reading r2 ~ d = 4.5 cm
+(eq. 2.25) the object's face is at the palm hollow; their rays ignore the robot's own geoms."""
+IR3_ALONG = 0.064
+"""Sensor 3 along the hand [m]: at the pre-grasp it lies on the object's far edge (Fig. 2.23);
+the hand holds an object between the opposed thumb (z = -0.02) and the curled fingers, so for
+the thesis' 66 mm soda can the far edge is at z = 0.064."""
+PALM_HOLLOW_Y = PALM_HALF[1] + 0.01  # the palm hollow, 1 cm in front of the palm surface
+IR2_POS = (0.0, PALM_HOLLOW_Y - IR_TO_HOLLOW, IR3_ALONG - IR_SPACING)
 
 GEOM_GROUPS = {"world": 0, "object": 1, "robot": 2, "ir_invisible": 4}
 """Geom groups: IR sensors see groups 0 and 1 only; transparent objects use group 4. The robot's
@@ -207,9 +216,7 @@ def _hand(x: _Xml, side: kin.Side, tendons: list[str], actuators: list[str]) -> 
         f'pos="0 0 {_f(PALM_CENTER_Z)}"/>'
     )
     # Palm hollow: where a grasped object rests, 1 cm in front of the palm surface.
-    x.line(
-        f'<site name="{h}_hollow" pos="0 {_f(PALM_HALF[1] + 0.01)} {_f(PALM_CENTER_Z)}" size="0.004"/>'
-    )
+    x.line(f'<site name="{h}_hollow" pos="0 {_f(PALM_HOLLOW_Y)} {_f(PALM_CENTER_Z)}" size="0.004"/>')
     # Hand camera beside the thumb, looking along the fingers (thesis 2.1.4). MuJoCo cameras
     # look along their -z axis; xyaxes sets the camera x and y in hand coordinates.
     x.line(

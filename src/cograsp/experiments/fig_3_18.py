@@ -1,0 +1,140 @@
+"""Experiment ``fig-3.18``: the orientation adjustment matches the hand to a turned box.
+
+Thesis 3.4.5, Fig. 3.18: the box of Fig. 3.17 is turned about the vertical by theta in
+-45 .. 45 deg (7 samples); the hand starts at yaw 0; with the orientation adjustment
+(eq. 2.36-2.43) the steady-state hand yaw is compared with the object's: errors 0.1611 to
+3.6081 deg. Also Table 3.5's failing angles again, now with the adjustment.
+
+A turn about the vertical tilts a *vertical* face relative to the palm, so the yaw test uses
+the ``side`` approach (the sensors face the box's 137 x 120 mm side; the assistance's roll,
+about x_tool = the vertical, matches it). Seen from above (``top``, Table 3.5's geometry) the
+box's top face stays parallel to the palm whatever theta, so no sensor difference exists for
+the adjustment to act on: the failing angles are rerun in that geometry with the adjustment
+on, and the result says whether it helps there.
+
+Error: |hand yaw - face yaw| at the end of the trial (the hand's palm normal about the
+vertical; the yaw of the box's face, its yaw less BOX_FACE_YAW_DEG, measured at the end since
+the hand may push it; wrapped to +-90 deg since the face is symmetric).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from cograsp.experiments.registry import Experiment, register
+from cograsp.experiments.table_3_5 import run_box_trial, summarise_success
+
+__all__ = ["FIG_3_18", "THESIS_MAX_ERROR_DEG", "THESIS_MIN_ERROR_DEG", "YAW_SAMPLES_DEG"]
+
+YAW_SAMPLES_DEG = (-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0)
+"""Thesis 3.4.5: theta from -45 to 45 deg, 7 samples (evenly spaced, assumed)."""
+
+THESIS_MAX_ERROR_DEG = 3.6081
+"""Thesis 3.4.5: maximum hand-object yaw error."""
+THESIS_MIN_ERROR_DEG = 0.1611
+"""Thesis 3.4.5: minimum hand-object yaw error."""
+
+BOX_FACE_YAW_DEG = 90.0
+"""Base yaw of the box in the yaw test: its 137 x 120 mm side faces the sensors, so that at
++-45 deg the face in view is still the widest one (the flat-face assumption of 2.3.3)."""
+
+FAILING_ANGLES_DEG = (105, 120, 135)
+"""Table 3.5's failing angles, rerun with the adjustment."""
+
+
+def _plan(quick: bool) -> list[dict[str, Any]]:
+    yaws = (-45.0, 0.0, 45.0) if quick else YAW_SAMPLES_DEG
+    plan: list[dict[str, Any]] = [{"kind": "yaw", "angle_deg": y} for y in yaws]
+    n = 1 if quick else 5
+    plan += [{"kind": "table", "angle_deg": a, "repeat": k} for a in FAILING_ANGLES_DEG
+             for k in range(n)]
+    return plan
+
+
+def _wrap90(a: float) -> float:
+    return (a + 90.0) % 180.0 - 90.0
+
+
+def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
+    if params["kind"] == "yaw":
+        import numpy as np
+
+        from cograsp.scenarios.ir import run_ir_autonomous
+
+        yaw = float(np.deg2rad(BOX_FACE_YAW_DEG + params["angle_deg"]))
+        res = run_ir_autonomous("box", seed=seed, yaw=yaw, approach="side", centred=True,
+                                orientation=True, ratio=0.0, lift=False)
+        d = res.result.details
+        face = _wrap90(d["object_yaw_deg"] - BOX_FACE_YAW_DEG)  # the face's yaw
+        err = abs(_wrap90(d["hand_yaw_deg"] - face))
+        return {"yaw_error_deg": err, "hand_yaw_deg": d["hand_yaw_deg"],
+                "object_yaw_deg": face, "auto_closed": d["auto_closed"],
+                "detected": d["detected"], "success": d["auto_closed"]}
+    return run_box_trial(params, seed, orientation=True, approach="top")
+
+
+def _summarise(trials: list[dict[str, Any]]) -> dict[str, Any]:
+    yaw = [t for t in trials if t["params"]["kind"] == "yaw"]
+    errs = {str(t["params"]["angle_deg"]): t["yaw_error_deg"] for t in yaw}
+    table = summarise_success([t for t in trials if t["params"]["kind"] == "table"])
+    return {
+        "yaw_error_deg": errs,
+        "max_error_deg": max(errs.values()) if errs else None,
+        "min_error_deg": min(errs.values()) if errs else None,
+        "table_3_5_with_adjustment": table,
+    }
+
+
+def _figure(doc: dict[str, Any], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    m = doc["measured"]
+    trials = [t for t in doc["trials"] if t["params"]["kind"] == "yaw"]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    ax = axes[0]
+    obj = [t["object_yaw_deg"] for t in trials]
+    hand = [t["hand_yaw_deg"] for t in trials]
+    ax.plot(obj, obj, "k--", lw=0.8, label="hand = object")
+    ax.plot(obj, hand, "o", color="tab:blue", label="hand yaw at the end (simulation)")
+    ax.set_xlabel("object yaw [deg]")
+    ax.set_ylabel("hand yaw [deg]")
+    ax.set_title(f"Orientation adjustment (thesis error {THESIS_MIN_ERROR_DEG}-"
+                 f"{THESIS_MAX_ERROR_DEG} deg)", fontsize=9)
+    ax.legend(fontsize=7)
+    ax = axes[1]
+    tab = m["table_3_5_with_adjustment"]
+    angles = list(tab["attempts"])
+    ax.bar(angles, [tab["success"][a] / tab["attempts"][a] for a in angles], color="tab:blue",
+           label="simulation, with adjustment")
+    from cograsp.experiments.table_3_5 import THESIS_SUCCESS
+
+    ax.plot(angles, [THESIS_SUCCESS[int(a)] / 5 for a in angles], "o", color="tab:gray",
+            label="thesis Table 3.5 (without)")
+    ax.set_ylim(0, 1.1)
+    ax.set_xlabel("box orientation [deg]")
+    ax.set_ylabel("success rate")
+    ax.set_title("Table 3.5's failing angles with the adjustment", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+FIG_3_18 = register(
+    Experiment(
+        id="fig-3.18",
+        title="Orientation adjustment: hand yaw matches the box",
+        thesis_section="3.4.5, Fig. 3.18",
+        thesis={"yaw_error_deg": {str(y): None for y in YAW_SAMPLES_DEG},
+                "max_error_deg": THESIS_MAX_ERROR_DEG, "min_error_deg": THESIS_MIN_ERROR_DEG,
+                "table_3_5_with_adjustment": None},
+        plan=_plan,
+        run_trial=_run,
+        summarise=_summarise,
+        figure=_figure,
+    )
+)

@@ -1,0 +1,131 @@
+"""The hand's three IR proximity sensors in simulation (thesis 2.3.1).
+
+:class:`SimProximitySensors` implements the robot side's
+:class:`cograsp.stations.ir_arbiter.ProximitySensors` protocol: ``read(t)`` returns the three
+calibrated distances r1, r2, r3 [m] that the IR assistance consumes. The true distances come
+from :meth:`cograsp.sim.world.World.ir_distances` (rays along the palm normal +y_tool from the
+MJCF sites ``right_ir1..3``, over IR-visible geometry only: transparent objects and the robot
+are not seen) and pass through the Sharp GP2D120 model of :mod:`cograsp.sim.ir_sensor`
+(voltage curve, noise, ADC, 38 ms cycle, calibration to [l1, l2], l2 = nothing).
+
+Sensor mount: the MJCF sites stand where the thesis puts the sensors (3.4.3: 3-4.5 cm behind
+the hollow of the palm along their viewing axis; sensor 3 on the far edge of a grasped can,
+Fig. 2.23): see ``model_builder.IR_TO_HOLLOW`` and ``IR3_ALONG``. ``mount_offset_tool`` can
+move the optical origins from the sites (tool frame) to study other mounts; the default is
+zero, and with a zero offset the readings are exactly :meth:`World.ir_distances`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from cograsp.errors import ConfigError
+from cograsp.robot.model_builder import (
+    GEOM_GROUPS,
+    IR2_POS,
+    IR_SPACING,
+)
+from cograsp.sim.ir_sensor import SharpGP2D120, SharpGP2D120Config
+from cograsp.sim.world import World
+
+__all__ = [
+    "DEFAULT_FORWARD_M",
+    "DEFAULT_RECESS_M",
+        "SimProximitySensors",
+    "SimProximitySensorsConfig",
+    "sensor_origins_tool",
+]
+
+FloatArray = NDArray[np.float64]
+
+DEFAULT_RECESS_M = 0.0
+"""Optical origins behind the MJCF sites along -y_tool [m] (the sites are the thesis' mount)."""
+
+DEFAULT_FORWARD_M = 0.0
+"""Optical origins ahead of the MJCF sites along +z_tool [m]."""
+
+
+@dataclass(frozen=True)
+class SimProximitySensorsConfig:
+    """sensor: the GP2D120 model. recess_m [m]: optical origins behind the sites along -y_tool;
+    forward_m [m]: along +z_tool (see the module docstring; 0, 0 = the MJCF sites)."""
+
+    sensor: SharpGP2D120Config = field(default_factory=SharpGP2D120Config)
+    recess_m: float = DEFAULT_RECESS_M
+    forward_m: float = DEFAULT_FORWARD_M
+
+    def __post_init__(self) -> None:
+        if not (0.0 <= self.recess_m < self.sensor.l1_m + 0.05):
+            raise ConfigError(f"recess_m must be in [0, l1 + 5 cm), got {self.recess_m}")
+        if not abs(self.forward_m) < 0.1:
+            raise ConfigError(f"forward_m must be within +-0.1 m, got {self.forward_m}")
+
+    @property
+    def mount_offset_tool(self) -> tuple[float, float, float]:
+        """Offset [m] of every optical origin from its site, tool frame."""
+        return (0.0, -self.recess_m, self.forward_m)
+
+
+def sensor_origins_tool(config: SimProximitySensorsConfig | None = None) -> FloatArray:
+    """(3, 3) optical origins of sensors 1, 2, 3 (rows) in the tool frame [m]."""
+    cfg = config if config is not None else SimProximitySensorsConfig()
+    s2 = np.asarray(IR2_POS, dtype=float) + np.asarray(cfg.mount_offset_tool)
+    return np.array([s2 + (-IR_SPACING, 0.0, 0.0), s2, s2 + (0.0, 0.0, IR_SPACING)])
+
+
+class SimProximitySensors:
+    """The right hand's three GP2D120 sensors on a :class:`World`.
+
+    Args:
+        world: the simulated world (its right hand carries the sites ``right_ir1..3``).
+        rng: the trial's generator (sensor noise, cycle periods and phases).
+        config: model parameters.
+
+    ``read(t)`` -> (3,) calibrated distances [m] in [l1, l2] (l2: nothing detected), held
+    between each sensor's ~38 ms measurements. ``true_distances()`` gives the noise-free
+    distances from the optical origins (-1 where nothing IR-visible is hit).
+    """
+
+    def __init__(
+        self,
+        world: World,
+        rng: np.random.Generator,
+        config: SimProximitySensorsConfig | None = None,
+    ) -> None:
+        self.world = world
+        self.rng = rng
+        self.config = config if config is not None else SimProximitySensorsConfig()
+        self.sensor = SharpGP2D120(self.config.sensor, n_sensors=3)
+        self._groups = np.zeros(6, dtype=np.uint8)
+        self._groups[GEOM_GROUPS["world"]] = self._groups[GEOM_GROUPS["object"]] = 1
+        self._gid = np.zeros(1, dtype=np.int32)
+        self._offset = np.asarray(self.config.mount_offset_tool, dtype=float)
+        self._sites = world.arms["right"].ir_sites
+        self._tool = world.arms["right"].tool_site
+
+    def reset(self) -> None:
+        """Forget held values and timing (a new trial)."""
+        self.sensor.reset()
+
+    def true_distances(self) -> FloatArray:
+        """(3,) distances [m] from each optical origin to IR-visible geometry, -1 if none.
+
+        Each ray starts at its site moved by ``mount_offset_tool`` and runs along the site's z
+        axis (the palm normal), over geom groups 0 and 1 as :meth:`World.ir_distances`.
+        """
+        m, d = self.world.model, self.world.data
+        offset = d.site_xmat[self._tool].reshape(3, 3) @ self._offset
+        out = np.empty(3)
+        for k, s in enumerate(self._sites):
+            axis = d.site_xmat[s].reshape(3, 3)[:, 2].copy()
+            origin = d.site_xpos[s] + offset
+            out[k] = mujoco.mj_ray(m, d, origin, axis, self._groups, 1, -1, self._gid)
+        return out
+
+    def read(self, t: float) -> FloatArray:
+        """(3,) calibrated readings r1, r2, r3 [m] at simulation time t [s] (non-decreasing)."""
+        return self.sensor.read(self.true_distances(), t, self.rng)

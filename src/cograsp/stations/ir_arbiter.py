@@ -1,0 +1,259 @@
+"""Arbiter ``ir_assist``: IR-based grasp assistance blended with teleoperation (thesis Fig. 2.24).
+
+The control loop of Fig. 2.24, one robot-station cycle (30 Hz) at a time:
+
+1. **No sensor detects anything** (and the assistance never engaged): plain teleoperation,
+   exactly as the ``direct`` arbiter (J0..J3 from the operator, the wrist J4..J6 held).
+2. **A sensor detects the object**: the system turns into the combined one and stays so for
+   the rest of the trial. Teleoperation now contributes only the *position* increment of the
+   tool, dxi_tel(t_i), from forward kinematics of the retargeted arm (J0..J3 + held wrist) at
+   fixed orientation, expressed in the current tool frame;
+   :class:`~cograsp.grasping.ir_assist.IRAssist` runs the orientation adjustment (roll/yaw,
+   eq. 2.36-2.43, before the position one, switchable) and the position adjustment
+   (eq. 2.20-2.33) and blends (eq. 2.34-2.35)::
+
+       xi(t_i) = lambda_IR dxi_IR + lambda_tel dxi_tel(t_i) + xi(t_{i-1})
+       r = lambda_tel / lambda_IR
+
+   The desired tool pose xi (arm base frame) goes through the arm IK: damped least squares on
+   the DH Jacobian (:func:`cograsp.robot.cartesian.move_tool`) from the previous goal, the
+   increments being small; all seven joints may move now.
+3. **Closing**: the assistance's latched close request (auto-close: r2 < 5 cm, r1 and r3 >
+   10 cm; or the operator's raised left hand, the manual override, thesis 3.4.2) becomes
+   :attr:`ArbiterOutput.close_request`; the station then closes the hand.
+
+The first detection is logged with its time (``events``, and ``on_event`` for a console beep).
+``autonomous=True`` is the thesis' "entirely autonomous mode" (3.4.3-3.4.6): engaged from the
+start at the robot's current arm goal, with no teleoperation increment (use r = 0).
+
+Sensors come through the :class:`ProximitySensors` protocol, so real hardware can provide
+them; the simulation's are :class:`cograsp.sim.proximity.SimProximitySensors`.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from cograsp.errors import ConfigError
+from cograsp.grasping.ir_assist import (
+    AssistEvent,
+    AssistOutput,
+    AssistPhase,
+    IRAssist,
+    IRAssistConfig,
+)
+from cograsp.robot.cartesian import move_tool
+from cograsp.robot.ik import pose_error
+from cograsp.robot.kinematics import fk_arm
+from cograsp.robot.limits import JointLimits, arm_limits
+from cograsp.stations.messages import OperatorCommand
+from cograsp.stations.robot_station import ArbiterOutput, RobotStation, register_arbiter
+
+__all__ = ["IRArbiter", "IRTraceSample", "ProximitySensors"]
+
+log = logging.getLogger(__name__)
+FloatArray = NDArray[np.float64]
+
+DEFAULT_PERIOD_S = 1.0 / 30.0
+"""Period [s] assumed for the first cycle (the stations' 30 Hz, thesis 3.2)."""
+
+IK_ITERATIONS = 8
+"""DLS iterations per cycle: the increments are at most max_speed * period = 5 mm, which the
+Jacobian step resolves to ~1e-5 m in two or three iterations; 8 leaves margin."""
+
+
+WINDUP_POSITION_M = 0.005
+"""Desired-pose error [m] the IK may leave before xi is reset to what it reached."""
+WINDUP_ANGLE_RAD = float(np.deg2rad(2.0))
+"""Desired-orientation error [rad] the IK may leave before the same reset."""
+
+
+class ProximitySensors(Protocol):
+    """The three IR proximity sensors of the right hand (thesis 2.3.1)."""
+
+    def read(self, t: float) -> FloatArray:
+        """(3,) calibrated distances r1, r2, r3 [m] in [l1, l2] at time t [s]; l2 = nothing."""
+        ...
+
+
+@dataclass(frozen=True, slots=True)
+class IRTraceSample:
+    """One cycle of the arbiter, for experiments and plots.
+
+    t [s]; readings (3,) [m]; phase; engaged: combined mode; p_des: (3,) desired tool position
+    [m, arm base frame]; rotvec_des: (3,) desired tool orientation as a rotation vector [rad].
+    """
+
+    t: float
+    readings: tuple[float, float, float]
+    phase: str
+    engaged: bool
+    p_des: tuple[float, float, float]
+    rotvec_des: tuple[float, float, float]
+
+
+@register_arbiter("ir_assist")
+@dataclass
+class IRArbiter:
+    """The combined teleoperation + IR assistance of thesis Fig. 2.24 (see the module docstring).
+
+    Args (the station's ``arbiter_args``):
+        sensors: the proximity sensors (required).
+        config: :class:`IRAssistConfig` (ratio r, orientation on/off, gains).
+        autonomous: engaged from the start, no teleoperation (the thesis' autonomous mode).
+        record: keep an :class:`IRTraceSample` per cycle in ``trace``.
+        on_event: called as ``on_event(t, event_name)`` on assistance events (the beep).
+        ik_iterations: DLS iterations per cycle.
+    """
+
+    sensors: ProximitySensors | None = None
+    config: IRAssistConfig = field(default_factory=IRAssistConfig)
+    autonomous: bool = False
+    record: bool = False
+    on_event: Callable[[float, str], None] | None = None
+    ik_iterations: int = IK_ITERATIONS
+
+    def __post_init__(self) -> None:
+        if self.sensors is None:
+            raise ConfigError(
+                "the ir_assist arbiter needs sensors: pass arbiter_args={'sensors': ...} "
+                "(e.g. cograsp.sim.proximity.SimProximitySensors)"
+            )
+        if self.ik_iterations < 1:
+            raise ConfigError(f"ik_iterations must be >= 1, got {self.ik_iterations}")
+        self.assist = IRAssist(self.config)
+        self._wrist = np.zeros(3)
+        self._limits: JointLimits = arm_limits()
+        self._reset_state()
+
+    def _reset_state(self) -> None:
+        self.assist.reset()
+        self.engaged = False
+        self.events: list[tuple[float, str]] = []
+        self.first_detection_s: float | None = None
+        self.engaged_at_s: float | None = None
+        self.last_output: AssistOutput | None = None
+        self.trace: list[IRTraceSample] = []
+        self._t_prev: float | None = None
+        self._p_tel_prev: FloatArray | None = None
+        self._q_goal: FloatArray | None = None  # last arm goal sent [rad]
+        self._T_des = np.eye(4)  # desired T_armbase_tool once engaged
+        self._close_reason: str | None = None
+        self.windup_resets = 0
+
+    # --- Arbiter protocol ----------------------------------------------------------------
+    def reset(self, station: RobotStation, t: float) -> None:
+        """Start a trial: forget the assistance's state; in autonomous mode engage at once."""
+        self._reset_state()
+        self._wrist = np.deg2rad(np.array(station.config.wrist_deg, dtype=float))
+        limits = getattr(station.robot, "limits", None)
+        if isinstance(limits, JointLimits):
+            self._limits = limits
+        reset = getattr(self.sensors, "reset", None)
+        if callable(reset):
+            reset()
+        q_now = station.robot.state().q_arm[station.config.side]
+        self._q_goal = np.asarray(q_now, dtype=float).copy()
+        if self.autonomous:
+            self._engage(t, self._q_goal)
+
+    def step(self, station: RobotStation, cmd: OperatorCommand, t: float) -> ArbiterOutput:
+        """One 30 Hz cycle: read the sensors, blend, and return the arm goal (7,) [rad]."""
+        dt = DEFAULT_PERIOD_S if self._t_prev is None else t - self._t_prev
+        if dt <= 0.0:
+            return ArbiterOutput(self._q_goal, self._close_reason)
+        self._t_prev = t
+        readings = self.sensors.read(t)  # type: ignore[union-attr]
+        q4 = None if self.autonomous else cmd.q_arm.get(station.config.side)
+        q_tel = None if q4 is None else np.concatenate([np.asarray(q4, dtype=float), self._wrist])
+        p_tel = None if q_tel is None else fk_arm(q_tel, station.config.side)[:3, 3]
+
+        # Teleoperation increment dxi_tel, tool frame at the held (desired) orientation.
+        delta_tool = np.zeros(3)
+        if self.engaged and p_tel is not None and self._p_tel_prev is not None:
+            delta_tool = self._T_des[:3, :3].T @ (p_tel - self._p_tel_prev)
+        if p_tel is not None:
+            self._p_tel_prev = p_tel
+        out = self.assist.update(readings, delta_tool, dt, bool(cmd.left_hand_raised))
+        self.last_output = out
+        self._log_events(t, out)
+
+        if not self.engaged and out.phase is not AssistPhase.TELEOP:
+            # First detection: from here on the combined system (Fig. 2.24) at the last goal.
+            assert self._q_goal is not None
+            self._engage(t, self._q_goal)
+        if not self.engaged:
+            if q_tel is not None:
+                self._q_goal = q_tel
+            self._record(t, readings, out)
+            return ArbiterOutput(q_tel, self._close_reason)
+
+        # Combined: xi(t_i) = lambda_IR dxi_IR + lambda_tel dxi_tel + xi(t_{i-1}) (eq. 2.34).
+        R = self._T_des[:3, :3]
+        self._T_des[:3, 3] += R @ np.asarray(out.delta_p_tool)
+        rv = out.rotvec_delta_tool
+        if rv[0] != 0.0 or rv[1] != 0.0 or rv[2] != 0.0:
+            self._T_des[:3, :3] = R @ Rotation.from_rotvec(rv).as_matrix()
+        assert self._q_goal is not None
+        self._q_goal = move_tool(
+            self._q_goal, self._T_des, self._limits, station.config.side,
+            iterations=self.ik_iterations,
+        )
+        # Anti-windup: where the arm cannot follow (reach, joint limits), xi restarts from
+        # what the IK reached instead of running away from it.
+        T_reached = fk_arm(self._q_goal, station.config.side)
+        pos_err, rot_err = pose_error(T_reached, self._T_des)
+        if pos_err > WINDUP_POSITION_M or rot_err > WINDUP_ANGLE_RAD:
+            self._T_des = T_reached
+            self.windup_resets += 1
+        self._record(t, readings, out)
+        return ArbiterOutput(self._q_goal.copy(), self._close_reason)
+
+    # --- helpers ----------------------------------------------------------------------------
+    def _engage(self, t: float, q_arm: FloatArray) -> None:
+        self.engaged = True
+        self.engaged_at_s = t
+        self._T_des = fk_arm(q_arm).copy()
+        self._q_goal = np.asarray(q_arm, dtype=float).copy()
+
+    def _log_events(self, t: float, out: AssistOutput) -> None:
+        for ev in out.events:
+            self.events.append((t, ev.value))
+            if ev is AssistEvent.OBJECT_DETECTED and self.first_detection_s is None:
+                self.first_detection_s = t
+                log.info("%.3f s: IR sensors detect an object (beep)", t)
+            if ev is AssistEvent.AUTO_CLOSE and self._close_reason is None:
+                self._close_reason = "IR auto-close (r2 < 5 cm, r1 and r3 > 10 cm)"
+            if ev is AssistEvent.MANUAL_CLOSE and self._close_reason is None:
+                self._close_reason = "left hand raised (manual override)"
+            if self.on_event is not None:
+                self.on_event(t, ev.value)
+
+    def _record(self, t: float, readings: FloatArray, out: AssistOutput) -> None:
+        if not self.record:
+            return
+        r = [float(v) for v in readings]
+        p = self._T_des[:3, 3] if self.engaged else (
+            fk_arm(self._q_goal)[:3, 3] if self._q_goal is not None else np.zeros(3)
+        )
+        rv = Rotation.from_matrix(self._T_des[:3, :3]).as_rotvec() if self.engaged else np.zeros(3)
+        self.trace.append(
+            IRTraceSample(
+                t, (r[0], r[1], r[2]), out.phase.value, self.engaged,
+                (float(p[0]), float(p[1]), float(p[2])),
+                (float(rv[0]), float(rv[1]), float(rv[2])),
+            )
+        )
+
+    @property
+    def lambda_ir(self) -> float:
+        """lambda_IR = 1 / (1 + r) (eq. 2.35, 3.4); 0 for r = inf."""
+        return 0.0 if math.isinf(self.config.ratio) else 1.0 / (1.0 + self.config.ratio)

@@ -1,0 +1,126 @@
+"""The ir_assist arbiter (thesis Fig. 2.24, eq. 2.34) on a fake robot and fake sensors."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+import cograsp.stations.ir_arbiter  # noqa: F401  (registers "ir_assist")
+from cograsp.grasping.ir_assist import IRAssistConfig
+from cograsp.robot.interface import HandCommand, RobotState
+from cograsp.robot.kinematics import fk_arm
+from cograsp.stations.messages import OperatorCommand
+from cograsp.stations.robot_station import Mode, RobotStation, RobotStationConfig
+
+Q4 = (0.6, 0.2, 0.1, 1.2)
+NOTHING = (0.12, 0.12, 0.12)
+FACE = (0.08, 0.08, 0.08)  # all three see a flat face 8 cm away
+CLOSE = (0.12, 0.045, 0.12)  # the auto-close condition of thesis 3.4.2
+
+
+@dataclass
+class FakeRobot:
+    q: np.ndarray = field(default_factory=lambda: np.array([*Q4, 0.0, 0.0, 0.0]))
+    hand: list[HandCommand] = field(default_factory=list)
+
+    def state(self) -> RobotState:
+        return RobotState(0.0, np.zeros(2), {"right": self.q.copy(), "left": np.zeros(7)},
+                          {"right": np.zeros(7), "left": np.zeros(7)}, {})
+
+    def set_arm_target(self, side: str, q: np.ndarray) -> None:
+        self.q = np.asarray(q, dtype=float).copy()
+
+    def set_torso_target(self, q: np.ndarray) -> None:
+        pass
+
+    def command_hand(self, side: str, command: HandCommand) -> None:
+        self.hand.append(command)
+
+
+@dataclass
+class FakeSensors:
+    readings: tuple[float, float, float] = NOTHING
+
+    def read(self, t: float) -> np.ndarray:
+        return np.array(self.readings)
+
+
+def _station(sensors: FakeSensors, ratio: float = 1.0, orientation: bool = False) -> tuple[
+    RobotStation, FakeRobot
+]:
+    robot = FakeRobot()
+    cfg = replace(IRAssistConfig(), ratio=ratio, orientation=orientation)
+    station = RobotStation(robot, RobotStationConfig(
+        arbiter="ir_assist", arbiter_args={"sensors": sensors, "config": cfg}))
+    return station, robot
+
+
+def _run(station: RobotStation, q4s: list[tuple[float, ...]], raised: bool = False) -> None:
+    for k, q4 in enumerate(q4s):
+        t = k / 30.0
+        station.receive(OperatorCommand(t, k, {"right": q4}, {"right": False}, raised), t)
+        station.tick(t)
+
+
+def test_no_detection_is_direct_teleoperation() -> None:
+    """With no sensor detecting, the arm goal is J0..J3 from the operator and the wrist held."""
+    station, robot = _station(FakeSensors(NOTHING))
+    q4s = [tuple(v + 0.01 * k for v in Q4) for k in range(10)]
+    _run(station, q4s)
+    np.testing.assert_allclose(robot.q, [*q4s[-1], 0.0, 0.0, 0.0])
+    assert not station.arbiter.engaged  # type: ignore[attr-defined]
+
+
+def test_infinite_ratio_follows_teleoperation_only() -> None:
+    """r = inf: once engaged the tool moves by the teleoperation increments alone (eq. 2.34)."""
+    station, robot = _station(FakeSensors(FACE), ratio=math.inf)
+    q4s = [tuple(v + 0.004 * k for v in Q4) for k in range(12)]
+    _run(station, q4s)
+    assert station.arbiter.engaged  # type: ignore[attr-defined]
+    p_goal = fk_arm(robot.q)[:3, 3]
+    p_tel = fk_arm(np.array([*q4s[-1], 0.0, 0.0, 0.0]))[:3, 3]
+    # Engaged at the first tick, so the goal followed every later teleop increment exactly.
+    assert np.linalg.norm(p_goal - p_tel) < 1e-3
+
+
+def test_full_assistance_moves_toward_the_face() -> None:
+    """r = 0 with a face seen too close (sum r < sum a): the tool backs off along -y_tool."""
+    station, robot = _station(FakeSensors(FACE), ratio=0.0)
+    T0 = fk_arm(robot.q)
+    _run(station, [Q4] * 15)
+    dp_tool = T0[:3, :3].T @ (fk_arm(robot.q)[:3, 3] - T0[:3, 3])
+    assert dp_tool[1] < -1e-3  # x_S = -y_tool: away from the object
+
+
+def test_auto_close_request_reaches_the_station() -> None:
+    """Sensor 2 < 5 cm with 1 and 3 > 10 cm for 0.1 s: the station closes the hand."""
+    station, robot = _station(FakeSensors(CLOSE))
+    _run(station, [Q4] * 8)
+    assert station.mode is Mode.GRASPING
+    assert robot.hand == [HandCommand.CLOSE]
+    assert "auto-close" in station.transitions[-1].reason
+
+
+def test_left_hand_raised_closes() -> None:
+    """The operator's raised left hand is the manual override (thesis 3.4.2)."""
+    station, robot = _station(FakeSensors(NOTHING))
+    _run(station, [Q4] * 3, raised=True)
+    assert station.mode is Mode.GRASPING
+    assert "manual override" in station.transitions[-1].reason
+
+
+def test_first_detection_is_logged_with_its_time() -> None:
+    """The beep event: object_detected at the first cycle a sensor sees something."""
+    sensors = FakeSensors(NOTHING)
+    station, _ = _station(sensors)
+    _run(station, [Q4] * 3)
+    sensors.readings = FACE
+    for k in range(3, 6):
+        t = k / 30.0
+        station.receive(OperatorCommand(t, k, {"right": Q4}, {"right": False}), t)
+        station.tick(t)
+    arb = station.arbiter
+    assert arb.first_detection_s == 3 / 30.0  # type: ignore[attr-defined]
+    assert (3 / 30.0, "object_detected") in arb.events  # type: ignore[attr-defined]

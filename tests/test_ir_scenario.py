@@ -1,0 +1,32 @@
+"""IR-assisted grasping in simulation: the sensors' mount, an autonomous grasp, the glass."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cograsp.scenarios.ir import run_ir_autonomous
+from cograsp.sim.proximity import SimProximitySensors, SimProximitySensorsConfig
+from cograsp.sim.world import ObjectPlacement
+
+
+def test_zero_mount_offset_matches_world_rays(tabletop_world_factory) -> None:
+    """With no mount offset the sensors cast exactly World.ir_distances()."""
+    world = tabletop_world_factory(ObjectPlacement("can", 0.42, -0.25))
+    cfg = SimProximitySensorsConfig(recess_m=0.0, forward_m=0.0)
+    sensors = SimProximitySensors(world, np.random.default_rng(0), cfg)
+    np.testing.assert_allclose(sensors.true_distances(), world.ir_distances())
+
+
+def test_autonomous_grasp_of_the_can_succeeds() -> None:
+    """r = 0 from a start near the can: the assistance finds the edges, closes and lifts."""
+    res = run_ir_autonomous("can", seed=0, approach="side")
+    assert res.result.details["detected"]
+    assert res.result.details["auto_closed"]
+    assert res.result.success, res.result.failure_reason
+
+
+def test_glass_is_not_detected() -> None:
+    """A transparent object is invisible to the IR sensors (thesis 3.4.4)."""
+    res = run_ir_autonomous("glass", seed=0, approach="side", duration_s=1.0, lift=False)
+    assert not res.result.details["detected"]
+    assert res.arbiter.first_detection_s is None
