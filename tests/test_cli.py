@@ -13,8 +13,8 @@ from cograsp.cli import main
 
 
 def test_demo_writes_summary_and_image(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """`cograsp demo --out DIR` prints a summary and writes summary.json and a head-camera PNG."""
-    code = main(["demo", "--out", str(tmp_path)])
+    """`cograsp demo --scenario scripted` prints a summary, writes summary.json and a PNG."""
+    code = main(["demo", "--scenario", "scripted", "--out", str(tmp_path)])
     out = capsys.readouterr().out
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert code == 0 and "SUCCESS" in out
