@@ -96,7 +96,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
 
     d = sub.add_parser("demo", help="run one scenario headless and write a summary and images")
-    d.add_argument("--scenario", default="scripted", help="scripted | teleop (default: scripted)")
+    d.add_argument(
+        "--scenario", default="gesture", help="gesture | teleop | scripted | ... (default: gesture)"
+    )
     d.add_argument("--object", default="can", help="catalog object (default: can)")
     d.add_argument("--out", default="out/demo", help="output directory (default: out/demo)")
     d.add_argument("--seed", type=int, default=0)

@@ -1,0 +1,213 @@
+"""Robot self-filter: drop the cloud points that lie on the robot's own body.
+
+The table Kinect (thesis 2.2.1, Fig. 2.19) sees the Meka's arm and hand as well as the objects.
+When the operator closes the hand (2.2.2, 3.3.2) the robot hand is within centimetres of the
+object, so without this filter hand and object fall into one Euclidean cluster and neither is
+recognised. The thesis ran under ROS, whose ``robot_self_filter`` package does what this module
+does: given the robot's collision model posed at its current joint state, remove every point
+inside a shape of the model inflated by a padding (ROS: ``self_see_default_padding``).
+
+The model is a list of posed primitives in MuJoCo's conventions (:class:`Primitive`): spheres,
+capsules, cylinders (axis along the primitive's local z) and boxes (half-sizes). Inflation adds
+``margin_m`` to every radius and half-size; for a box that is the padded box, as ROS pads its
+shapes (not the rounded Minkowski sum, which is at most ``margin * (sqrt(3) - 1)`` smaller at the
+corners). The margin must cover the depth noise (Kinect v1: ~3 mm at 1 m, Khoshelham &
+Elberink 2012), the calibration error of ``T_base_camera`` and how far the joints moved since
+the state was read.
+
+Cost: only the points inside the robot's overall bounding box are looked at; they are hashed
+into a grid of GRID_CELL_M cells (one sort), and each primitive tests exactly only the points of
+the cells its inflated bounding sphere overlaps, so the work is the sort plus a small multiple
+of the points near the robot.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cograsp.errors import ConfigError
+
+__all__ = [
+    "DEFAULT_SELF_FILTER_MARGIN_M",
+    "PRIMITIVE_KINDS",
+    "Primitive",
+    "SelfFilterResult",
+    "inside_primitive",
+    "self_filter",
+    "transform_primitives",
+]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+PrimitiveKind = Literal["sphere", "capsule", "cylinder", "box"]
+
+PRIMITIVE_KINDS: tuple[str, ...] = ("sphere", "capsule", "cylinder", "box")
+
+DEFAULT_SELF_FILTER_MARGIN_M = 0.02
+"""Padding [m] of the robot's shapes (our choice): ~3 sigma of the Kinect v1 depth noise at 1 m
+(~3 mm, Khoshelham & Elberink 2012) plus a calibration error of up to ~1 cm; ROS's
+robot_self_filter examples use 1-3 cm."""
+
+GRID_CELL_M = 0.05
+"""Cell side [m] of the grid that the points near the robot are hashed into (our choice: about
+the size of an arm link, so each shape overlaps a few cells)."""
+
+_N_SIZE = {"sphere": 1, "capsule": 2, "cylinder": 2, "box": 3}
+
+
+@dataclass(frozen=True, eq=False)
+class Primitive:
+    """One shape of the robot's model, posed in the frame of the points.
+
+    kind: 'sphere' | 'capsule' | 'cylinder' | 'box'. T_frame_primitive: (4, 4) the shape's frame
+    (centre; capsule and cylinder axis along its z). size [m] in MuJoCo's convention: sphere
+    (radius,), capsule (radius, half-length of the segment), cylinder (radius, half-height),
+    box (half-x, half-y, half-z). name: for diagnostics (e.g. the MuJoCo geom).
+    """
+
+    kind: str
+    T_frame_primitive: FloatArray
+    size: tuple[float, ...]
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        if self.kind not in _N_SIZE:
+            raise ConfigError(
+                f"primitive kind {self.kind!r} is not supported; "
+                f"use one of {', '.join(PRIMITIVE_KINDS)}"
+            )
+        if len(self.size) < _N_SIZE[self.kind] or any(
+            s < 0 for s in self.size[: _N_SIZE[self.kind]]
+        ):
+            raise ConfigError(
+                f"a {self.kind} needs {_N_SIZE[self.kind]} non-negative sizes [m], got {self.size}"
+            )
+        if np.asarray(self.T_frame_primitive).shape != (4, 4):
+            raise ConfigError(
+                f"T_frame_primitive must be (4, 4), got {np.shape(self.T_frame_primitive)}"
+            )
+
+    def bounding_radius(self, margin_m: float = 0.0) -> float:
+        """Radius [m] of a sphere about the centre that holds the inflated shape."""
+        s = self.size
+        if self.kind == "sphere":
+            r = s[0]
+        elif self.kind == "capsule":
+            r = s[0] + s[1]
+        elif self.kind == "cylinder":
+            r = float(np.hypot(s[0], s[1]))
+        else:
+            r = float(np.linalg.norm(s[:3]))
+        return float(r + margin_m * (np.sqrt(3.0) if self.kind == "box" else 1.0))
+
+
+def inside_primitive(points: FloatArray, primitive: Primitive, margin_m: float = 0.0) -> BoolArray:
+    """(N,) True where a point lies inside the primitive inflated by margin_m [m].
+
+    points: (N, 3) [m] in the frame the primitive is posed in.
+    """
+    T = np.asarray(primitive.T_frame_primitive, dtype=np.float64)
+    p = (np.asarray(points, dtype=np.float64) - T[:3, 3]) @ T[:3, :3]  # into the primitive frame
+    s, m = primitive.size, margin_m
+    if primitive.kind == "sphere":
+        return np.einsum("ij,ij->i", p, p) <= (s[0] + m) ** 2
+    if primitive.kind == "capsule":
+        z = np.clip(p[:, 2], -s[1], s[1])
+        return p[:, 0] ** 2 + p[:, 1] ** 2 + (p[:, 2] - z) ** 2 <= (s[0] + m) ** 2
+    if primitive.kind == "cylinder":
+        return (p[:, 0] ** 2 + p[:, 1] ** 2 <= (s[0] + m) ** 2) & (np.abs(p[:, 2]) <= s[1] + m)
+    half = np.asarray(s[:3]) + m
+    return np.all(np.abs(p) <= half, axis=1)
+
+
+def transform_primitives(
+    T_new_old: FloatArray, primitives: Sequence[Primitive]
+) -> tuple[Primitive, ...]:
+    """Re-pose primitives from frame ``old`` into frame ``new`` (T_new_old: (4, 4))."""
+    T = np.asarray(T_new_old, dtype=np.float64)
+    return tuple(Primitive(p.kind, T @ p.T_frame_primitive, p.size, p.name) for p in primitives)
+
+
+@dataclass(frozen=True, eq=False)
+class SelfFilterResult:
+    """keep: (N,) bool, True for points not on the robot. removed: number of robot points.
+    tested: points that were tested exactly against at least one shape (the work done)."""
+
+    keep: BoolArray
+    removed: int
+    tested: int
+
+    def apply(self, points: FloatArray) -> FloatArray:
+        """The kept rows of ``points`` (the array the filter ran on)."""
+        return np.asarray(points)[self.keep]
+
+
+def self_filter(
+    points: FloatArray,
+    primitives: Sequence[Primitive],
+    margin_m: float = DEFAULT_SELF_FILTER_MARGIN_M,
+) -> SelfFilterResult:
+    """Mark the points inside any of the robot's primitives inflated by margin_m [m].
+
+    points: (N, 3) [m]; primitives posed in the same frame (e.g. camera: pose them with
+    :func:`transform_primitives` and the inverse of the calibrated ``T_base_camera``).
+    Returns :class:`SelfFilterResult`; ``result.apply(points)`` is the cloud without the robot.
+    """
+    if margin_m < 0 or not np.isfinite(margin_m):
+        raise ConfigError(f"margin_m must be a finite distance >= 0 [m], got {margin_m}")
+    pts = np.asarray(points, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise ConfigError(f"points must be (N, 3), got {pts.shape}")
+    n = len(pts)
+    robot = np.zeros(n, dtype=bool)
+    if n == 0 or not primitives:
+        return SelfFilterResult(~robot, 0, 0)
+    centres = np.array([p.T_frame_primitive[:3, 3] for p in primitives])
+    radii = np.array([p.bounding_radius(margin_m) for p in primitives])
+    lo, hi = (centres - radii[:, None]).min(axis=0), (centres + radii[:, None]).max(axis=0)
+    # 1. only points inside the robot's overall bounding box can be on the robot
+    x, y, z = pts[:, 0], pts[:, 1], pts[:, 2]  # columns: contiguous for the clouds of deproject
+    box = (x >= lo[0]) & (x <= hi[0])
+    box &= y >= lo[1]
+    box &= y <= hi[1]
+    box &= z >= lo[2]
+    box &= z <= hi[2]
+    near = np.flatnonzero(box)
+    if len(near) == 0:
+        return SelfFilterResult(~robot, 0, 0)
+    sub = pts[near]
+    # 2. hash the near points into a grid of GRID_CELL_M cells (sorted by cell key); each
+    #    primitive tests only the points of the cells its bounding sphere overlaps
+    cell = GRID_CELL_M
+    ijk = np.floor((sub - lo) / cell).astype(np.int64)
+    dims = ijk.max(axis=0) + 1
+    keys = (ijk[:, 0] * dims[1] + ijk[:, 1]) * dims[2] + ijk[:, 2]
+    order = np.argsort(keys, kind="stable")
+    sub, near, keys = sub[order], near[order], keys[order]
+    hit = np.zeros(len(sub), dtype=bool)
+    tested = np.zeros(len(sub), dtype=bool)
+    for prim, c, r in zip(primitives, centres, radii, strict=True):
+        a = np.maximum(np.floor((c - r - lo) / cell).astype(np.int64), 0)
+        b = np.minimum(np.floor((c + r - lo) / cell).astype(np.int64), dims - 1)
+        gi, gj, gk = (np.arange(a[d], b[d] + 1) for d in range(3))
+        cells = ((gi[:, None, None] * dims[1] + gj[None, :, None]) * dims[2] + gk).ravel()
+        starts = np.searchsorted(keys, cells, "left")
+        counts = np.searchsorted(keys, cells, "right") - starts
+        n_idx = int(counts.sum())
+        if n_idx == 0:
+            continue
+        # concatenated aranges starts[k] .. starts[k] + counts[k]
+        offsets = np.repeat(starts - np.cumsum(counts) + counts, counts)
+        idx = offsets + np.arange(n_idx)
+        idx = idx[~hit[idx]]
+        if len(idx) == 0:
+            continue
+        tested[idx] = True
+        hit[idx[inside_primitive(sub[idx], prim, margin_m)]] = True
+    robot[near[hit]] = True
+    return SelfFilterResult(~robot, int(hit.sum()), int(tested.sum()))
