@@ -27,7 +27,7 @@ def test_demo_writes_summary_and_image(tmp_path: Path, capsys: pytest.CaptureFix
 def test_unknown_names_are_clear_errors(capsys: pytest.CaptureFixture[str]) -> None:
     """A bad scenario, object or experiment exits 2 and lists the valid choices."""
     assert main(["demo", "--scenario", "juggle", "--out", "/tmp/cograsp-x"]) == 2
-    assert "choose one of: scripted" in capsys.readouterr().err
+    assert "choose one of: gesture, ir, scripted, teleop" in capsys.readouterr().err
     assert main(["demo", "--object", "anvil", "--out", "/tmp/cograsp-x"]) == 2
     assert "can" in capsys.readouterr().err
     assert main(["reproduce", "fig-9.99"]) == 2
