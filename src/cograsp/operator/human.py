@@ -188,12 +188,17 @@ class SimulatedOperator:
         self._lost_until = -np.inf
         self.set_goal(goal_world, t)
 
-    def set_goal(self, goal_world: FloatArray, t: float) -> None:
+    def set_goal(self, goal_world: FloatArray, t: float, close_on_arrival: bool = True) -> None:
         """A new goal at time t [s] (a goal step): the operator opens the hand and plans a new
-        reach after the reaction time."""
+        reach after the reaction time. With ``close_on_arrival`` False the goal is a via point:
+        on arriving the operator sets :attr:`arrived` instead of closing the hand (a person's
+        approach phase before the final reach of a grasp)."""
         self.goal_world = np.asarray(goal_world, dtype=float).copy()
         self.closed = False
         self.closed_at_s = None
+        self.close_on_arrival = close_on_arrival
+        self.arrived = False
+        self.arrived_at_s: float | None = None
         self.n_corrections = 0
         self._t_start = t
         self._next_decision = t + self.subject.reaction_time_s
@@ -276,7 +281,7 @@ class SimulatedOperator:
 
     def _decide(self, t: float) -> None:
         s = self.subject
-        if self.closed or t < self._next_decision or self._moving(t):
+        if self.closed or self.arrived or t < self._next_decision or self._moving(t):
             return
         seen = self._seen(t)
         if seen is None:
@@ -295,7 +300,10 @@ class SimulatedOperator:
             self._submove(t, q_now, e_p, s.primary_gain)
         elif float(np.linalg.norm(e_p)) < s.closing_threshold_m or \
                 self.n_corrections >= s.max_corrections or t - self._t_start > s.patience_s:
-            self.closed, self.closed_at_s = True, t
+            if self.close_on_arrival:
+                self.closed, self.closed_at_s = True, t
+            else:
+                self.arrived, self.arrived_at_s = True, t
             return
         else:
             self.n_corrections += 1

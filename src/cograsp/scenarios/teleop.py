@@ -46,6 +46,11 @@ TELEOP_PLACEMENT = (0.42, -0.25)
 
 TELEOP_TIMEOUT_S = 40.0  # the operator gives up after this long (thesis trials took ~30 s)
 
+APPROACH_ABOVE_M = 0.08
+"""The operator first brings the hand this far above the grasp point, then lowers it: the
+approach phase of a reach-to-grasp, the final transport along the grasp's approach axis
+(Jeannerod 1984; Paulignan et al. 1991). Design choice within a hand length."""
+
 
 def teleop_goal(
     object_name: str, p_world_object: np.ndarray, yaw: float, q_torso: np.ndarray
@@ -83,11 +88,13 @@ def run_teleop(
     ops.reset_arm(q_home[:4], robot.state().q_arm["left"][:4])
     p_obj, _ = world.object_pose(place.body_name)
     goal = teleop_goal(object_name, p_obj, yaw, robot.state().q_torso)
+    above = goal + (0.0, 0.0, APPROACH_ABOVE_M)
     source = SimulatedOperatorSource(
-        subject, seed=int(rng.integers(2**32)), goal_world=goal, q_arm=q_home[:4]
+        subject, seed=int(rng.integers(2**32)), goal_world=above, q_arm=q_home[:4]
     )
     source.connect()
     operator = source.operator
+    operator.set_goal(above, 0.0, close_on_arrival=False)
     monitor = GraspMonitor(robot, place.body_name)
     log = TrajectoryLog()
     log.event(0.0, "teleoperation")
@@ -99,6 +106,9 @@ def run_teleop(
     try:
         while world.time < TELEOP_TIMEOUT_S and station.mode is Mode.TELEOP:
             frame_no += 1
+            if operator.arrived and not operator.close_on_arrival:  # over the object: lower
+                operator.set_goal(goal, world.time, close_on_arrival=True)
+                log.event(world.time, "lower")
             T_cam = np.eye(4)
             T_cam[:3, 3] = world.data.cam_xpos[cam]
             T_cam[:3, :3] = world.data.cam_xmat[cam].reshape(3, 3)
