@@ -51,7 +51,8 @@ def _station(sensors: FakeSensors, ratio: float = 1.0, orientation: bool = False
     RobotStation, FakeRobot
 ]:
     robot = FakeRobot()
-    cfg = replace(IRAssistConfig(), ratio=ratio, orientation=orientation)
+    # The literal auto-close rule: the fake sensors show a ready state from the first tick.
+    cfg = replace(IRAssistConfig(), ratio=ratio, orientation=orientation, close_needs_edges=False)
     station = RobotStation(robot, RobotStationConfig(
         arbiter="ir_assist", arbiter_args={"sensors": sensors, "config": cfg}))
     return station, robot
@@ -124,3 +125,25 @@ def test_first_detection_is_logged_with_its_time() -> None:
     arb = station.arbiter
     assert arb.first_detection_s == 3 / 30.0  # type: ignore[attr-defined]
     assert (3 / 30.0, "object_detected") in arb.events  # type: ignore[attr-defined]
+
+
+def test_level_side_orientation_makes_the_palm_normal_horizontal() -> None:
+    """A side pose tilted 15 deg is levelled: palm normal horizontal, x_tool straight down."""
+    from scipy.spatial.transform import Rotation
+
+    from cograsp.stations.ir_arbiter import level_side_orientation
+
+    R_side = np.column_stack([(0.0, 0.0, -1.0), (0.0, 1.0, 0.0), (1.0, 0.0, 0.0)])
+    R = Rotation.from_rotvec([0.0, np.deg2rad(15.0), np.deg2rad(10.0)]).as_matrix() @ R_side
+    L = level_side_orientation(R)
+    assert abs(L[2, 1]) < 1e-12
+    np.testing.assert_allclose(L[:, 0], (0.0, 0.0, -1.0), atol=1e-12)
+    np.testing.assert_allclose(L.T @ L, np.eye(3), atol=1e-12)
+
+
+def test_palm_down_is_not_levelled() -> None:
+    """A palm facing down (the top approach) is left as it is."""
+    from cograsp.stations.ir_arbiter import level_side_orientation
+
+    R_top = np.column_stack([(0.0, -1.0, 0.0), (0.0, 0.0, -1.0), (1.0, 0.0, 0.0)])
+    np.testing.assert_allclose(level_side_orientation(R_top), R_top)

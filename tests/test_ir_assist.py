@@ -238,8 +238,19 @@ def test_orientation_aligns_the_palm_with_a_tilted_face(about_z_deg: float,
 
 # --- closing and events (thesis 3.4.2) --------------------------------------------------
 
-CLOSE = replace(CFG, ratio=0.0, orientation=False)
+CLOSE = replace(CFG, ratio=0.0, orientation=False, close_needs_edges=False)
+"""The literal rule of thesis 3.4.2 (no edge requirement)."""
 READY = (L2, 0.045, L2)
+
+
+def test_auto_close_waits_until_sensors_1_and_3_found_their_edges() -> None:
+    """With close_needs_edges, READY alone never closes; after sensors 1 and 3 saw it, it does."""
+    cfg = replace(CLOSE, close_needs_edges=True)
+    a = IRAssist(cfg)
+    assert not any(a.update(READY, NO_TELEOP, DT).close_request for _ in range(50))
+    a.update((0.08, 0.045, 0.08), NO_TELEOP, DT)
+    n_hold = round(cfg.auto_close_hold_s / DT)
+    assert [a.update(READY, NO_TELEOP, DT) for _ in range(n_hold + 1)][-1].close_request
 
 
 def test_auto_close_fires_after_the_hold_time() -> None:

@@ -12,7 +12,7 @@ thesis' experiments), the hand placed at :func:`cograsp.scenarios.ir.ir_start_po
 object at the map's origin; the object is then moved by (dx, dy): map x = world y, the depth
 along the sensors' axis (+ farther from the hand), map y = world x, across the face along
 sensor 3's offset. Autonomous mode (r = 0), position adjustment only, the standard grasp
-check. Objects: the catalog ``cube`` (6 cm) and ``can`` (66 mm cylinder).
+check. Objects: the catalog ``box_6cm`` (6 x 6 cm face, 12 cm tall) and ``can`` (66 mm cylinder).
 
 Extent: the span (max - min + one grid step) of the successful points along each map axis.
 """
@@ -26,10 +26,10 @@ from cograsp.experiments.registry import Experiment, register
 
 __all__ = ["FIG_3_15", "MAP_OBJECTS", "THESIS_EXTENT_CM"]
 
-MAP_OBJECTS = ("cube", "can")
-"""Fig. 3.15(a) a rectangular cross-section (the 6 cm cube), (b) a circular one (the can)."""
+MAP_OBJECTS = ("box_6cm", "can")
+"""Fig. 3.15(a) a rectangular cross-section (box_6cm, 6 cm face), (b) a circular one (the can)."""
 
-THESIS_EXTENT_CM = {"cube": {"x": (8.5, 9.0), "y": 10.0}, "can": {"x": None, "y": None}}
+THESIS_EXTENT_CM = {"box_6cm": {"x": (8.5, 9.0), "y": 10.0}, "can": {"x": None, "y": None}}
 """Thesis 3.4.3: "around 8.5 - 9cm" in x and "around 10cm" in y for the rectangular object;
 no numbers for the circular one ("it is similar")."""
 
@@ -137,8 +137,8 @@ FIG_3_15 = register(
         id="fig-3.15",
         title="Graspable-area maps of the autonomous IR assistance",
         thesis_section="3.4.3, Fig. 3.15",
-        thesis={"extent_cm": {"cube": {"x": 8.75, "y": 10.0}, "can": {"x": None, "y": None}},
-                "note": "cube x: 'around 8.5 - 9cm' (8.75 = middle); y: 'around 10cm'; the "
+        thesis={"extent_cm": {"box_6cm": {"x": 8.75, "y": 10.0}, "can": {"x": None, "y": None}},
+                "note": "box_6cm x: 'around 8.5 - 9cm' (8.75 = middle); y: 'around 10cm'; the "
                 "circular object has no numbers ('similar')."},
         plan=_plan,
         run_trial=_run,

@@ -145,6 +145,17 @@ CATALOG: dict[str, ObjectSpec] = {
             source="6 cm cube (thesis 3.4.3, Fig. 3.15): pine, 500 kg/m^3 x 216 cm^3 = 0.11 kg",
         ),
         ObjectSpec(
+            "box_6cm",
+            (_box(0.06, 0.06, 0.12),),
+            mass=0.22,
+            height=0.12,
+            rgba=(0.9, 0.6, 0.2, 1),
+            grasp_class="side",
+            source="Box with a 6 x 6 cm face toward the IR sensors (thesis 3.4.3, Fig. 3.15(a): "
+            "'the width of the object (cube) surface facing to the IR sensors is 6cm'), 12 cm "
+            "tall so the hand can wrap it from the side (assumed); pine, 500 kg/m^3 x 432 cm^3",
+        ),
+        ObjectSpec(
             "box",
             (_box(0.057, 0.137, 0.12),),
             mass=0.16,

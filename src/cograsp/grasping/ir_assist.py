@@ -56,7 +56,8 @@ detects anything the output is the teleoperation increment itself, for every r. 
 has fixed orientation, so the roll/yaw increments are scaled by lambda_IR alone.
 
 Closing (3.4.2): the hand closes automatically when r2 < 5 cm while r1 and r3 > 10 cm, held
-for ``auto_close_hold_s``; raising the left hand closes it at once (manual override). The
+for ``auto_close_hold_s``, sensors 1 and 3 having found their edges (``close_needs_edges``);
+raising the left hand closes it at once (manual override). The
 request is latched until :meth:`IRAssist.reset`. An ``OBJECT_DETECTED`` event (the thesis'
 beep) fires when a sensor first sees something after ``lost_hold_s`` of seeing nothing.
 
@@ -223,6 +224,15 @@ class IRAssistConfig:
     close_r13_above_m: float = AUTO_CLOSE_R13_ABOVE_M
     auto_close_hold_s: float = 0.1
     """The rule must hold this long [s] (~2.5 sensor cycles of 38.3 ms) before closing."""
+    close_needs_edges: bool = True
+    """Read the rule's "sensors 1 and 3 larger than 10 cm" as the thesis explains it (2.3.2:
+    "when sensor 1 and sensor 3 are out of the edge of the object ... the robot can close
+    hand directly"): sensors 1 and 3 must each have seen the object during this detection
+    episode, i.e. have found the edge they are past. Without it a hand that arrives with
+    sensor 1 already beyond the top edge closes at once with sensor 2 just under that edge
+    (the x loop reaches r2 < 5 cm within ~0.5 s, the slow edge search needs seconds): the
+    fingers then close on the rim. False: the literal rule (slim objects that only one
+    sensor can see, thesis 3.4.4, need it)."""
     lost_hold_s: float = 0.5
     """Seeing nothing this long [s] ends a detection episode (so one beep per approach)."""
 
@@ -354,6 +364,8 @@ class IRAssist:
         self.close_request = False
         self._episode = False  # an object has been seen and not lost since
         self._none_time = 0.0
+        self._seen1 = False  # sensor 1 has seen the object in this episode
+        self._seen3 = False
 
     def update(
         self,
@@ -402,6 +414,7 @@ class IRAssist:
             self._none_time += dt
             if self._episode and self._none_time >= c.lost_hold_s - 1e-9:
                 self._episode = False
+                self._seen1 = self._seen3 = False
                 self._orient_done = False
                 self._orient_time = 0.0
                 events.append(AssistEvent.OBJECT_LOST)
@@ -410,7 +423,10 @@ class IRAssist:
         if left_hand_raised and not self.close_request:
             self.close_request = True
             events.append(AssistEvent.MANUAL_CLOSE)
-        if c.auto_close and r2 < c.close_r2_below_m and r1 > c.close_r13_above_m and (
+        self._seen1 = self._seen1 or d1
+        self._seen3 = self._seen3 or d3
+        edges = not c.close_needs_edges or (self._seen1 and self._seen3)
+        if c.auto_close and edges and r2 < c.close_r2_below_m and r1 > c.close_r13_above_m and (
             r3 > c.close_r13_above_m
         ):
             self._close_timer += dt

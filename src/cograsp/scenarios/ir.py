@@ -44,8 +44,16 @@ import cograsp.stations.ir_arbiter  # noqa: F401  (registers the "ir_assist" arb
 from cograsp.errors import ConfigError, IKInfeasible
 from cograsp.grasping.catalog import get_object
 from cograsp.grasping.ir_assist import IRAssistConfig
-from cograsp.operator.human import FRAME_RATE_HZ, OperatorObservation, SimulatedOperator
-from cograsp.operator.recording import RecordingWriter
+from cograsp.operator.hand_state import HandState, OperatorCloud, classify_hand
+from cograsp.operator.human import FRAME_RATE_HZ, OperatorObservation
+from cograsp.operator.recording import (
+    TOPIC_HAND_STATE,
+    RecordingWriter,
+    ReplaySource,
+    iter_records,
+)
+from cograsp.operator.simulated_source import SimulatedOperatorSource
+from cograsp.operator.skeleton import Joint, SkeletonFrame
 from cograsp.robot.interface import HandCommand
 from cograsp.robot.model_builder import IR_SPACING
 from cograsp.scenarios import register_scenario
@@ -83,9 +91,12 @@ reaches its pre-grasp in ~1-3 s from a detection, see IRAssistConfig)."""
 OPERATOR_TIMEOUT_S = 40.0
 """The operator gives up after this long [s] (as the teleop scenario)."""
 
-OPERATOR_ABOVE_TOP_M = 0.09
-"""The operator aims the palm surface this far [m] above the object's top (the brief: a rough
-pre-grasp region 8-10 cm above, inside the sensors' 4-12 cm range)."""
+IR_WRIST_DEG = (90.0, 0.0, 0.0)
+"""Right wrist J4..J6 [deg] held while teleoperating with the IR assistance: the forearm roll
+J4 = 90 deg turns the palm normal (+y_tool) to +y_world with x_tool down (thumb on top) when
+the forearm points forward, the side approach of every IR experiment (module docstring). The
+thesis teleoperates J0..J3 only and holds the wrist (2.1.3, 3.3.2); J4 = 90 deg is inside the
++-110 deg range of Table 3.1's arm."""
 
 OPERATOR_HOLD_S = 6.0
 """After reaching its goal region the operator holds still this long [s] before giving up
@@ -353,35 +364,147 @@ def run_ir_autonomous(
 # --------------------------------------------------------------------------- with an operator
 
 
-def operator_goal(object_name: str, p_world_object: FloatArray) -> FloatArray:
-    """The operator's rough pre-grasp goal (3,) [m, world] for the tool origin: over the
-    object's top, the palm surface OPERATOR_ABOVE_TOP_M above it."""
-    from cograsp.robot.model_builder import PALM_HALF
+def ir_operator_goal(object_name: str, p_world_object: FloatArray, d_m: float = 0.045
+                     ) -> FloatArray:
+    """The tool point (3,) [m, world] where the operator wants the hand: the side pre-grasp.
 
+    The pose the assistance itself converges to (eq. 2.25, Fig. 2.23), for the nominal side
+    rotation of the held wrist: sensor 2 ``d_m`` from the object's near face (-y side),
+    sensor 1 on the top edge, sensor 3 on the far edge. The operator does not know this
+    geometry; it is simply where a hand that grasps the object from the side is (the same goal
+    for every r, so that only r differs between the conditions of Table 3.4).
+    """
     obj = get_object(object_name)
-    goal = np.asarray(p_world_object, dtype=float).copy()
-    goal[2] = p_world_object[2] + obj.height + OPERATOR_ABOVE_TOP_M + PALM_HALF[1]
-    return goal
+    half = _half_extents(object_name)
+    p = np.asarray(p_world_object, dtype=float)
+    s2 = np.array([p[0] + half[0] - IR_SPACING, p[1] - half[1] - d_m,
+                   p[2] + obj.height - IR_SPACING])
+    return s2 - _rotation("side") @ _TOOL_S2
 
 
-@register_scenario("ir", "IR-assisted grasping of an unknown object", records=True)
-def run_ir(
+@dataclass(frozen=True)
+class IROperatorTrial:
+    """What :func:`run_ir_session` returns besides the trial result.
+
+    t: (n,) frame times [s]; p_world_tool, p_world_sensor3: (n, 3) [m]; first_detection_s and
+    closed_at_s [s] or None; p_sensor3_at_close: (3,) [m] or None (the thesis' grasp position,
+    3.4.1: "the center of sensor 3 represents the grasp positions").
+    """
+
+    result: TrialResult
+    world: World
+    t: FloatArray
+    p_world_tool: FloatArray
+    p_world_sensor3: FloatArray
+    first_detection_s: float | None
+    closed_at_s: float | None
+    p_sensor3_at_close: FloatArray | None
+
+
+class IROperatorSource(SimulatedOperatorSource):
+    """The simulated operator of the IR trials (a ``simulated`` source with a side approach).
+
+    Approach: a person told to grasp from the side first brings the hand beside the object
+    and then moves it in (rather than lowering the preshaped fingers onto the object): the
+    operator reaches ``goals`` in turn (a via point beside the object, then the grasp pose);
+    reaching a via point (where the plain operator would close) just starts the next reach.
+
+    instructed: thesis 3.4.2's assisted trials. Subjects were told that on detection the
+    robot hand moves to a grasp by itself and closes automatically, and that raising the left
+    hand closes it manually. So this person never closes their own right hand: when they judge
+    the robot hand to be at its last goal they keep it open, wait ``hold_s`` for the
+    auto-close and then raise the left hand above the shoulder (the skeleton shows it; the
+    operator station detects it, :data:`cograsp.stations.operator_station.LEFT_HAND_RAISED_M`).
+    """
+
+    def __init__(self, *args: Any, goals: tuple[FloatArray, ...] = (), instructed: bool = False,
+                 hold_s: float = 6.0, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._goals = [np.asarray(g, dtype=float) for g in goals]
+        self.instructed = instructed
+        self.hold_s = hold_s
+        self.raised_left = False
+
+    def read(self) -> SkeletonFrame:
+        frame = super().read()
+        if self.closed and self._goals:  # a via point reached: on to the next goal
+            self.operator.set_goal(self._goals.pop(0), frame.timestamp_s)
+            self.closed = False
+        done = self.operator.closed_at_s
+        if not self.instructed or done is None or frame.timestamp_s - done < self.hold_s:
+            return frame
+        self.raised_left = True
+        p = np.array(frame.p_tracker_joints, dtype=float)
+        conf = np.array(frame.confidence, dtype=float)
+        p[Joint.LEFT_HAND] = p[Joint.LEFT_SHOULDER] + LEFT_HAND_RAISE_TRACKER_M
+        conf[Joint.LEFT_HAND] = conf[Joint.LEFT_SHOULDER] = 1.0
+        return SkeletonFrame(frame.timestamp_s, frame.user_id, p, conf)
+
+    def hand_cloud(self) -> OperatorCloud:
+        """A cloud of the right hand; always open for an instructed subject."""
+        was = self.closed
+        self.closed = was and not self.instructed
+        try:
+            return super().hand_cloud()
+        finally:
+            self.closed = was
+
+
+VIA_STANDOFF_M = 0.07
+"""The operator's via point lies this far [m] beside the grasp pose, away from the object
+along the palm normal (-y_world): sensor 2 about 11.5 cm from the face, at the edge of the
+sensors' 12 cm range (thesis 2.3.1), and the preshaped fingers clear of the object."""
+
+VIA_ABOVE_M = 0.08
+"""... and is reached from a first via point this far [m] above it: the robot's start posture
+holds the hand above and behind the object, and a direct reach lowers the hand onto it."""
+
+LEFT_HAND_RAISE_TRACKER_M = np.array([0.05, 0.35, 0.0])
+"""Raised left hand relative to the left shoulder [m, tracker frame, y up]: a hand lifted
+well above the shoulder (twice the station's 0.15 m threshold)."""
+
+
+def _place_wrist(robot: SimRobot, wrist_rad: FloatArray) -> None:
+    """Start the right wrist at the held posture J4..J6 [rad] (the arm otherwise at home)."""
+    w = robot.world
+    d = w.data
+    d.qpos[w.arms["right"].qpos[4:]] = wrist_rad
+    d.qvel[:] = 0.0
+    mujoco.mj_forward(w.model, d)
+    robot.hold_current()
+
+
+def run_ir_session(
     object_name: str = "can",
     seed: int = 0,
     subject: str = "default",
     ratio: float = 1.0,
-    orientation: bool = True,
+    orientation: bool = False,
     recording: Path | None = None,
+    replay: Path | None = None,
+    operator_closes: bool | None = None,
+    auto_close: bool = True,
+    goal_steps: tuple[tuple[float, tuple[float, float, float]], ...] = (),
+    withdraw_m: tuple[float, float, float] | None = None,
+    duration_s: float = OPERATOR_TIMEOUT_S,
+    lift: bool = True,
+    filter_name: str = "one_euro",
     x: float | None = None,
     y: float | None = None,
-    filter_name: str = "one_euro",
-) -> tuple[TrialResult, World, TrajectoryLog]:
-    """One IR-assisted teleoperation trial (thesis 3.4.1-3.4.2); see the module docstring.
+) -> IROperatorTrial:
+    """One teleoperation trial through the ``ir_assist`` arbiter (thesis 3.4.1-3.4.2).
 
-    ratio: r = lambda_tel / lambda_IR (0 full assistance, inf full teleoperation);
-    orientation: run the roll/yaw adjustment. The operator's own "closed hand" is read as
-    "I am at the goal": they then wait OPERATOR_HOLD_S for the auto-close and otherwise raise
-    the left hand (the manual override, thesis 3.4.2).
+    The template of :mod:`cograsp.scenarios.teleop`: a skeleton source (the simulated
+    operator, or ``replay``: a recording through :class:`ReplaySource` with its recorded hand
+    states) -> operator station (retargeting, filter, hand state) -> JSON -> robot station with
+    arbiter ``ir_assist`` (ratio r; r = inf is full teleoperation, lambda_IR = 0) and the
+    right wrist held at :data:`IR_WRIST_DEG` (the side approach, see the module docstring).
+
+    operator_closes: whether the operator's right-hand state reaches the robot (default: only
+    at r = inf; the assisted trials close by the auto-close or the raised left hand, 3.4.2).
+    auto_close: the 3.4.2 rule (never at r = inf: the IR algorithm is out of the loop).
+    goal_steps: (time [s], new goal (3,) [m, world]) for the live operator (approach, then
+    withdraw). duration_s: give up after. lift: run the grasp check after closing.
     """
     wall = time.perf_counter()
     rng = np.random.default_rng(seed)
@@ -393,53 +516,93 @@ def run_ir(
     world = World(WorldConfig(objects=(place,)))
     robot = SimRobot(world)
     robot.command_hand("right", HandCommand.PRESHAPE)
+    wrist = np.deg2rad(np.asarray(IR_WRIST_DEG))
+    _place_wrist(robot, wrist)
+    full_teleop = math.isinf(ratio)
+    closes = full_teleop if operator_closes is None else operator_closes
     sensors = SimProximitySensors(world, np.random.default_rng(rng.integers(2**32)))
+    config = _assist_config(ratio, orientation, auto_close=auto_close and not full_teleop)
     station = RobotStation(robot, RobotStationConfig(
-        side="right", arbiter="ir_assist", on_close="close_hand",
-        arbiter_args={"sensors": sensors, "config": _assist_config(ratio, orientation),
-                      "record": True},
+        side="right", arbiter="ir_assist", on_close="close_hand", wrist_deg=IR_WRIST_DEG,
+        arbiter_args={"sensors": sensors, "config": config},
     ))
     arbiter = station.arbiter
     assert isinstance(arbiter, IRArbiter)
     ops = OperatorStation(filter_name=filter_name)
     q_home = robot.state().q_arm["right"]
     ops.reset_arm(q_home[:4], robot.state().q_arm["left"][:4])
-    operator = SimulatedOperator(subject, np.random.default_rng(rng.integers(2**32)))
     p_obj, _ = world.object_pose(place.body_name)
-    goal = operator_goal(object_name, p_obj)
-    operator.reset(goal, 0.0, q_arm=q_home[:4])
+    goal = ir_operator_goal(object_name, p_obj)
+    op_seed = int(rng.integers(2**32))
+    live: IROperatorSource | None = None
+    hand_log: list[tuple[float, HandState]] = []
+    source: Any
+    if replay is None:
+        beside = goal + np.array([0.0, -VIA_STANDOFF_M, 0.0])
+        above = beside + np.array([0.0, 0.0, VIA_ABOVE_M])
+        live = IROperatorSource(subject, seed=op_seed, goal_world=above, q_arm=q_home[:4],
+                                goals=(beside, goal) if withdraw_m is None else
+                                (beside, goal, goal + np.asarray(withdraw_m)),
+                                instructed=not closes,
+                                hold_s=OPERATOR_HOLD_S)
+        source = live
+    else:
+        source = ReplaySource(replay)
+        hand_log = [(float(m.record["timestamp_s"]), HandState(m.record["state"]))
+                    for m in iter_records(replay, [TOPIC_HAND_STATE])
+                    if m.record.get("side") == "right"]
+    steps_left = sorted(goal_steps, key=lambda g: g[0])
     monitor = GraspMonitor(robot, place.body_name)
-    log = TrajectoryLog()
-    log.event(0.0, "teleoperation")
     writer = RecordingWriter(recording) if recording is not None else None
     cam = world.model.camera("head_camera").id
     dt_frame = 1.0 / FRAME_RATE_HZ
+    ts: list[float] = []
+    p_tool: list[FloatArray] = []
+    p_s3: list[FloatArray] = []
     steps = 0
     frame_no = 0
-    at_goal_since: float | None = None
-    raise_left = False
+    k_hand = 0
+    hand = HandState.OPEN
+    last: SkeletonFrame | None = None
+    source.connect()
     try:
-        while world.time < OPERATOR_TIMEOUT_S and station.mode is Mode.TELEOP:
-            t = frame_no * dt_frame
+        while world.time < duration_s and station.mode is Mode.TELEOP:
             frame_no += 1
-            T_cam = np.eye(4)
-            T_cam[:3, 3] = world.data.cam_xpos[cam]
-            T_cam[:3, :3] = world.data.cam_xmat[cam].reshape(3, 3)
-            obs = OperatorObservation(world.tool_pose("right")[:3, 3], T_cam)
-            frame, there = operator.step(t, obs)
-            if there:
-                at_goal_since = t if at_goal_since is None else at_goal_since
-                raise_left = raise_left or t - at_goal_since > OPERATOR_HOLD_S
-            # The right hand's state is not used: closing is the assistance's (or the override).
-            cmd = ops.step(frame)
-            cmd = replace(cmd, left_hand_raised=cmd.left_hand_raised or raise_left)
+            if live is not None:
+                while steps_left and frame_no * dt_frame >= steps_left[0][0]:
+                    t_goal, g = steps_left.pop(0)
+                    live.operator.set_goal(np.asarray(g, dtype=float), t_goal)
+                T_cam = np.eye(4)
+                T_cam[:3, 3] = world.data.cam_xpos[cam]
+                T_cam[:3, :3] = world.data.cam_xmat[cam].reshape(3, 3)
+                live.observe(OperatorObservation(world.tool_pose("right")[:3, 3], T_cam))
+                frame = live.read()
+                cloud = live.hand_cloud()
+                hand = classify_hand(cloud.cloud, cloud.p_hand_joint).state
+            else:
+                item = source.read()
+                while item is not None and not isinstance(item, SkeletonFrame):
+                    item = source.read()
+                if item is None:
+                    # The recording ended (it stops where the recorded operator closed the
+                    # hand): the person holds that last posture.
+                    if last is None:
+                        break
+                    item = SkeletonFrame(last.timestamp_s + dt_frame, last.user_id,
+                                         last.p_tracker_joints, last.confidence)
+                frame = last = item
+                while k_hand < len(hand_log) and hand_log[k_hand][0] <= frame.timestamp_s + 1e-9:
+                    hand = hand_log[k_hand][1]
+                    k_hand += 1
+            cmd = ops.step(frame, hand_right=hand if closes else None)
             station.receive(cmd.to_json(), world.time)
             station.tick(world.time)
             if writer is not None:
                 writer.write_frame(frame)
+                writer.write_hand_state(frame.timestamp_s, "right", hand.value)
                 q4 = cmd.q_arm.get("right")
                 if q4 is not None:
-                    writer.write_command(t, "right", list(q4))
+                    writer.write_command(frame.timestamp_s, "right", list(q4))
             t_next = frame_no * dt_frame
             while world.time < t_next - 1e-9:
                 robot.tick()
@@ -447,38 +610,81 @@ def run_ir(
                 steps += 1
                 if steps % 10 == 0:
                     monitor.observe()
-            log.sample(robot)
+            T = world.tool_pose("right")
+            ts.append(world.time)
+            p_tool.append(T[:3, 3].copy())
+            p_s3.append(sensor_positions_world(T)[2])
     finally:
+        source.close()
         if writer is not None:
             writer.close()
-    if arbiter.first_detection_s is not None:
-        log.event(arbiter.first_detection_s, "object detected (beep)")
-    base_details: dict[str, Any] = {
+    closed = station.mode is Mode.GRASPING
+    closed_at = station.transitions[-1].t if closed else None
+    s3_close = sensor_positions_world(world.tool_pose("right"))[2] if closed else None
+    details: dict[str, Any] = {
         "subject": subject,
         "ratio": ratio,
         "orientation": orientation,
+        "replay": replay is not None,
         "first_detection_s": arbiter.first_detection_s,
+        "closed_at_s": closed_at,
+        "close_reason": station.transitions[-1].reason if closed else None,
         "events": arbiter.events,
         "goal_world": goal.tolist(),
         "placement": [place.x, place.y, place.yaw],
-        "manual_override": raise_left,
+        "manual_override": live is not None and live.raised_left,
+        "p_sensor3_at_close": None if s3_close is None else s3_close.tolist(),
+        "object_at_start": p_obj.tolist(),
     }
-    if station.mode is not Mode.GRASPING:
-        station.finish(world.time, False, "the hand never closed")
-        reason = monitor.approach_failure() or "missed"
-        info = {**base_details, "message": "the hand did not close in time",
+
+    def trial(result: TrialResult) -> IROperatorTrial:
+        return IROperatorTrial(result, world, np.array(ts), np.array(p_tool).reshape(-1, 3),
+                               np.array(p_s3).reshape(-1, 3), arbiter.first_detection_s,
+                               closed_at, s3_close)
+
+    if not closed or not lift:
+        if not closed:
+            station.finish(world.time, False, "the hand never closed")
+        reason = None if not lift else (monitor.approach_failure() or "missed")
+        info = {**details, "message": None if closed else "the hand did not close in time",
                 "wall_time_s": time.perf_counter() - wall}
-        result = TrialResult("ir", object_name, False, world.time, reason, seed, info)
-        return result, world, log
-    log.event(world.time, "close")
+        return trial(TrialResult("ir", object_name, False, world.time, reason, seed, info))
     grasp = close_and_lift(robot, "right", place.body_name, monitor)
     station.finish(world.time, grasp.success, grasp.failure_reason or "lifted")
-    log.event(world.time, "done")
-    details = {**base_details, **grasp.details, "rise_m": grasp.rise_m,
-               "tool_at_end": world.tool_pose("right")[:3, 3].tolist(),
-               "wall_time_s": time.perf_counter() - wall}
-    return (TrialResult("ir", object_name, grasp.success, world.time, grasp.failure_reason, seed,
-                        details), world, log)
+    details.update(grasp.details)
+    details.update({"rise_m": grasp.rise_m, "tool_at_end": world.tool_pose("right")[:3, 3].tolist(),
+                    "wall_time_s": time.perf_counter() - wall})
+    return trial(TrialResult("ir", object_name, grasp.success, world.time, grasp.failure_reason,
+                             seed, details))
+
+
+@register_scenario("ir", "IR-assisted grasping of an unknown object", records=True)
+def run_ir(
+    object_name: str = "can",
+    seed: int = 0,
+    subject: str = "default",
+    ratio: float = 1.0,
+    orientation: bool = False,
+    recording: Path | None = None,
+    x: float | None = None,
+    y: float | None = None,
+    filter_name: str = "one_euro",
+) -> tuple[TrialResult, World, TrajectoryLog]:
+    """One IR-assisted teleoperation trial (thesis 3.4.1-3.4.2); see :func:`run_ir_session`.
+
+    ratio: r = lambda_tel / lambda_IR (0 full assistance, inf full teleoperation);
+    orientation: run the roll/yaw adjustment (off by default: it assumes a flat face, 2.3.3,
+    and the can has none).
+    """
+    tr = run_ir_session(object_name, seed, subject, ratio, orientation, recording=recording,
+                        x=x, y=y, filter_name=filter_name)
+    log = TrajectoryLog(list(tr.t), tr.p_world_tool.tolist())
+    log.event(0.0, "teleoperation")
+    if tr.first_detection_s is not None:
+        log.event(tr.first_detection_s, "object detected (beep)")
+    if tr.closed_at_s is not None:
+        log.event(tr.closed_at_s, "close")
+    return tr.result, tr.world, log
 
 
 def autonomous_trial_json(res: IRAutonomousResult) -> dict[str, Any]:

@@ -52,12 +52,12 @@ from cograsp.grasping.ir_assist import (
 )
 from cograsp.robot.cartesian import move_tool
 from cograsp.robot.ik import pose_error
-from cograsp.robot.kinematics import fk_arm
+from cograsp.robot.kinematics import fk_arm, fk_chest
 from cograsp.robot.limits import JointLimits, arm_limits
 from cograsp.stations.messages import OperatorCommand
 from cograsp.stations.robot_station import ArbiterOutput, RobotStation, register_arbiter
 
-__all__ = ["IRArbiter", "IRTraceSample", "ProximitySensors"]
+__all__ = ["IRArbiter", "IRTraceSample", "ProximitySensors", "level_side_orientation"]
 
 log = logging.getLogger(__name__)
 FloatArray = NDArray[np.float64]
@@ -74,6 +74,35 @@ WINDUP_POSITION_M = 0.005
 """Desired-pose error [m] the IK may leave before xi is reset to what it reached."""
 WINDUP_ANGLE_RAD = float(np.deg2rad(2.0))
 """Desired-orientation error [rad] the IK may leave before the same reset."""
+
+
+SIDE_LEVEL_MAX_TILT = 0.7
+"""|y_tool . z_world| below this (palm normal within ~45 deg of horizontal) counts as a side
+approach, which :func:`level_side_orientation` levels; a palm facing down is left alone."""
+
+
+def level_side_orientation(R_world_tool: FloatArray) -> FloatArray:
+    """The side-approach orientation (3, 3) nearest R_world_tool: palm normal horizontal.
+
+    The IR sensors look along the palm normal +y_tool and the assistance searches the
+    object's edges along x_tool (sensor 1) and z_tool (sensor 3), 2.3.2. The objects stand on
+    a table with vertical faces (Fig. 3.15, 3.17: "the surface facing the IR sensors"), so the
+    search is meant to run with the rays horizontal, sensor 1 above sensor 2 (finding the top
+    edge) and sensor 3 ahead of it (the far edge). Teleoperating J0..J3 with the wrist held
+    tilts the hand with the arm's posture; a palm normal 15 deg down already makes sensor 1
+    see the object's top surface instead of its top edge. Keeps the heading of the palm
+    normal and the sign of x_tool's vertical component; returns R unchanged when the palm
+    faces up or down (|y . z_world| >= SIDE_LEVEL_MAX_TILT).
+    """
+    R = np.asarray(R_world_tool, dtype=float)
+    y = R[:, 1].copy()
+    if abs(y[2]) >= SIDE_LEVEL_MAX_TILT:
+        return R.copy()
+    y[2] = 0.0
+    y /= np.linalg.norm(y)
+    x = np.array([0.0, 0.0, -1.0 if R[2, 0] <= 0.0 else 1.0])
+    z = np.cross(x, y)
+    return np.column_stack([x, y, z])
 
 
 class ProximitySensors(Protocol):
@@ -112,6 +141,9 @@ class IRArbiter:
         record: keep an :class:`IRTraceSample` per cycle in ``trace``.
         on_event: called as ``on_event(t, event_name)`` on assistance events (the beep).
         ik_iterations: DLS iterations per cycle.
+        level_on_engage: on engagement, hold the tool at the side orientation nearest the
+            teleoperated one (see :func:`level_side_orientation`) rather than at whatever
+            tilt the operator's arm posture gave it.
     """
 
     sensors: ProximitySensors | None = None
@@ -120,6 +152,7 @@ class IRArbiter:
     record: bool = False
     on_event: Callable[[float, str], None] | None = None
     ik_iterations: int = IK_ITERATIONS
+    level_on_engage: bool = True
 
     def __post_init__(self) -> None:
         if self.sensors is None:
@@ -163,7 +196,7 @@ class IRArbiter:
         q_now = station.robot.state().q_arm[station.config.side]
         self._q_goal = np.asarray(q_now, dtype=float).copy()
         if self.autonomous:
-            self._engage(t, self._q_goal)
+            self._engage(t, self._q_goal, self._R_world_armbase(station))
 
     def step(self, station: RobotStation, cmd: OperatorCommand, t: float) -> ArbiterOutput:
         """One 30 Hz cycle: read the sensors, blend, and return the arm goal (7,) [rad]."""
@@ -189,7 +222,7 @@ class IRArbiter:
         if not self.engaged and out.phase is not AssistPhase.TELEOP:
             # First detection: from here on the combined system (Fig. 2.24) at the last goal.
             assert self._q_goal is not None
-            self._engage(t, self._q_goal)
+            self._engage(t, self._q_goal, self._R_world_armbase(station))
         if not self.engaged:
             if q_tel is not None:
                 self._q_goal = q_tel
@@ -218,10 +251,18 @@ class IRArbiter:
         return ArbiterOutput(self._q_goal.copy(), self._close_reason)
 
     # --- helpers ----------------------------------------------------------------------------
-    def _engage(self, t: float, q_arm: FloatArray) -> None:
+    @staticmethod
+    def _R_world_armbase(station: RobotStation) -> FloatArray:
+        return fk_chest(station.robot.state().q_torso)[:3, :3]
+
+    def _engage(self, t: float, q_arm: FloatArray, R_world_armbase: FloatArray | None = None
+                ) -> None:
         self.engaged = True
         self.engaged_at_s = t
         self._T_des = fk_arm(q_arm).copy()
+        if self.level_on_engage and R_world_armbase is not None:
+            R_world = R_world_armbase @ self._T_des[:3, :3]
+            self._T_des[:3, :3] = R_world_armbase.T @ level_side_orientation(R_world)
         self._q_goal = np.asarray(q_arm, dtype=float).copy()
 
     def _log_events(self, t: float, out: AssistOutput) -> None:

@@ -1,0 +1,177 @@
+"""Experiment ``table-3.4`` (+ Fig. 3.11, 3.12, 3.14): the ratio r of teleoperation to assistance.
+
+Thesis 3.4.2: five subjects grasp a beverage can through the IR-assisted teleoperation with
+r = lambda_tel / lambda_IR in {0, 0.5, 1, 2, inf} (r = inf: full teleoperation), 10 trials
+per r in randomised order, unaware of r. Measures:
+
+- success rate s_r (Table 3.4);
+- effort e = s t (eq. 3.5): t from the first detection to the arrival at the pre-grasp (here:
+  the closing of the hand), s the tool's path length during t (Fig. 3.11, successful grasps);
+- error recovery e_f (Fig. 3.12): approach-then-withdraw runs; the operator brings the hand to
+  the grasp pose and then withdraws it by WITHDRAW_M; e_f = distance of the final tool
+  position from the withdrawal goal (the ideal full-teleoperation position);
+- the criterion phi (eq. 3.6, Fig. 3.14): f(gamma) normalises per subject (here: divides by
+  the subject's largest mean over r); phi_e = f(e) / s_r, phi_f = f(e_f), phi = phi_e +
+  phi_f, averaged over subjects; r* = argmin phi (thesis: about 1).
+
+Each trial is :func:`cograsp.scenarios.ir.run_ir_session` with a live simulated operator
+(:mod:`cograsp.operator.subjects`, calibrated on full teleoperation only). The trial order is
+randomised by the experiment's seed (trials are independent simulations, so the order changes
+only which seed each trial gets, as the thesis' order changes only which session).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cograsp.experiments.registry import Experiment, register
+
+__all__ = ["RATIOS", "SUBJECTS", "TABLE_3_4", "THESIS_SUCCESS"]
+
+SUBJECTS = ("subject1", "subject2", "subject3", "subject4", "subject5")
+RATIOS = {"0": 0.0, "0.5": 0.5, "1": 1.0, "2": 2.0, "inf": math.inf}
+"""Omega_r of thesis 3.4.2."""
+TRIALS = 10
+"""Grasp trials per subject and r (Table 3.4: x/10)."""
+QUICK_TRIALS = 1
+WITHDRAW_TRIALS = 3
+"""Approach-then-withdraw runs per subject and r (the thesis does not give a count)."""
+QUICK_WITHDRAW_TRIALS = 1
+WITHDRAW_M = (0.0, -0.12, 0.06)
+"""Withdrawal [m, world] from the grasp pose: away from the can and up (design choice)."""
+ORDER_SEED = 34
+"""Seed of the randomised trial order (design choice)."""
+
+THESIS_SUCCESS = {
+    "subject1": {"0": 9, "0.5": 10, "1": 10, "2": 9, "inf": 7},
+    "subject2": {"0": 8, "0.5": 10, "1": 10, "2": 7, "inf": 3},
+    "subject3": {"0": 8, "0.5": 9, "1": 9, "2": 9, "inf": 2},
+    "subject4": {"0": 7, "0.5": 9, "1": 9, "2": 9, "inf": 3},
+    "subject5": {"0": 8, "0.5": 8, "1": 8, "2": 9, "inf": 6},
+}
+"""Thesis Table 3.4 (successes of 10)."""
+
+
+def _plan(quick: bool) -> list[dict[str, Any]]:
+    n = QUICK_TRIALS if quick else TRIALS
+    nw = QUICK_WITHDRAW_TRIALS if quick else WITHDRAW_TRIALS
+    plan = [{"subject": s, "r": r, "kind": "grasp", "k": k}
+            for s in SUBJECTS for r in RATIOS for k in range(n)]
+    plan += [{"subject": s, "r": r, "kind": "withdraw", "k": k}
+             for s in SUBJECTS for r in RATIOS for k in range(nw)]
+    order = np.random.default_rng(ORDER_SEED).permutation(len(plan))
+    return [plan[i] for i in order]
+
+
+def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
+    from cograsp.scenarios.ir import run_ir_session
+
+    ratio = RATIOS[params["r"]]
+    if params["kind"] == "grasp":
+        tr = run_ir_session("can", seed=seed, subject=params["subject"], ratio=ratio)
+        t0, t1 = tr.first_detection_s, tr.closed_at_s
+        effort = s = dur = None
+        if t0 is not None and t1 is not None and t1 > t0:
+            sel = (tr.t >= t0) & (tr.t <= t1)
+            p = tr.p_world_tool[sel]
+            s = float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) if len(p) > 1 else 0.0
+            dur = t1 - t0
+            effort = s * dur
+        return {"success": tr.result.success, "failure_reason": tr.result.failure_reason,
+                "detected": t0 is not None, "s_m": s, "t_s": dur, "effort_m_s": effort,
+                "close_reason": tr.result.details.get("close_reason")}
+    tr = run_ir_session("can", seed=seed, subject=params["subject"], ratio=ratio,
+                        auto_close=False, operator_closes=False, withdraw_m=WITHDRAW_M,
+                        lift=False)
+    goal = np.asarray(tr.result.details["goal_world"]) + np.asarray(WITHDRAW_M)
+    e_f = float(np.linalg.norm(tr.p_world_tool[-1] - goal))
+    return {"e_f_m": e_f, "detected": tr.first_detection_s is not None}
+
+
+def _summarise(trials: list[dict[str, Any]]) -> dict[str, Any]:
+    success: dict[str, dict[str, int]] = {s: {r: 0 for r in RATIOS} for s in SUBJECTS}
+    n: dict[str, dict[str, int]] = {s: {r: 0 for r in RATIOS} for s in SUBJECTS}
+    eff: dict[str, dict[str, list[float]]] = {s: {r: [] for r in RATIOS} for s in SUBJECTS}
+    ef: dict[str, dict[str, list[float]]] = {s: {r: [] for r in RATIOS} for s in SUBJECTS}
+    for t in trials:
+        p = t["params"]
+        s, r = p["subject"], p["r"]
+        if p["kind"] == "grasp":
+            n[s][r] += 1
+            success[s][r] += int(t["success"])
+            if t["success"] and t["effort_m_s"] is not None:
+                eff[s][r].append(t["effort_m_s"])
+        else:
+            ef[s][r].append(t["e_f_m"])
+
+    def mean(v: list[float]) -> float | None:
+        return float(np.mean(v)) if v else None
+
+    e_mean = {s: {r: mean(eff[s][r]) for r in RATIOS} for s in SUBJECTS}
+    ef_mean = {s: {r: mean(ef[s][r]) for r in RATIOS} for s in SUBJECTS}
+    phi: dict[str, list[float]] = {r: [] for r in RATIOS}
+    for s in SUBJECTS:
+        e_max = max((v for v in e_mean[s].values() if v), default=None)
+        f_max = max((v for v in ef_mean[s].values() if v), default=None)
+        for r in RATIOS:
+            sr = success[s][r] / n[s][r] if n[s][r] else 0.0
+            pe = (e_mean[s][r] / e_max / sr) if (e_max and e_mean[s][r] is not None and sr > 0) \
+                else None
+            pf = (ef_mean[s][r] / f_max) if (f_max and ef_mean[s][r] is not None) else None
+            if pe is not None and pf is not None:
+                phi[r].append(pe + pf)
+    phi_mean = {r: (float(np.mean(v)) if v else None) for r, v in phi.items()}
+    phi_sd = {r: (float(np.std(v)) if v else None) for r, v in phi.items()}
+    valid = {r: v for r, v in phi_mean.items() if v is not None}
+    return {"success": success, "trials": n, "effort_m_s": e_mean, "e_f_m": ef_mean,
+            "phi": phi_mean, "phi_sd": phi_sd,
+            "r_optimal": min(valid, key=valid.__getitem__) if valid else None}
+
+
+def _figure(doc: dict[str, Any], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    m, th = doc["measured"], doc["thesis"]
+    rs = list(RATIOS)
+    fig, axes = plt.subplots(1, 4, figsize=(15, 3.6))
+    for s in SUBJECTS:
+        rate = [m["success"][s][r] / max(m["trials"][s][r], 1) for r in rs]
+        (line,) = axes[0].plot(rs, rate, "o-", label=s)
+        axes[0].plot(rs, [th["success"][s][r] / 10 for r in rs], "--", color=line.get_color(),
+                     alpha=0.5)
+        axes[1].plot(rs, [m["effort_m_s"][s][r] or np.nan for r in rs], "o-")
+        axes[2].plot(rs, [m["e_f_m"][s][r] or np.nan for r in rs], "o-")
+    axes[0].set_title("Table 3.4: success (solid sim, dashed thesis)", fontsize=8)
+    axes[0].legend(fontsize=6)
+    axes[1].set_title("Fig. 3.11: effort e = s t [m s]", fontsize=8)
+    axes[2].set_title("Fig. 3.12: final-position error e_f [m]", fontsize=8)
+    axes[3].errorbar(rs, [m["phi"][r] or np.nan for r in rs],
+                     [m["phi_sd"][r] or 0.0 for r in rs], fmt="o-")
+    axes[3].set_title(f"Fig. 3.14: phi (r* = {m['r_optimal']}, thesis ~1)", fontsize=8)
+    for ax in axes:
+        ax.set_xlabel("r")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+TABLE_3_4 = register(
+    Experiment(
+        id="table-3.4",
+        title="Ratio of teleoperation to IR assistance: success, effort, error recovery",
+        thesis_section="3.4.2, Table 3.4, Fig. 3.11, 3.12, 3.14",
+        thesis={"success": THESIS_SUCCESS, "r_optimal": "1",
+                "note": "Fig. 3.11, 3.12 and 3.14 are plotted, not tabulated."},
+        plan=_plan,
+        run_trial=_run,
+        summarise=_summarise,
+        figure=_figure,
+    )
+)
