@@ -37,7 +37,10 @@ test: venv sysdeps
 lint: venv
 	$(BIN)/ruff check src tests
 
+# The benchmarks' peers (Open3D, mink) are an extra: Open3D needs Debian's libusb-1.0-0.
 bench: venv sysdeps
+	@dpkg -s libusb-1.0-0 >/dev/null 2>&1 || { [ "$$(id -u)" = 0 ] && apt-get install -y -qq libusb-1.0-0 >/dev/null; } || true
+	$(BIN)/pip install --quiet -e ".[bench]"
 	$(BIN)/cograsp bench --out $(OUT)/bench.json
 
 reproduce-quick: venv sysdeps
