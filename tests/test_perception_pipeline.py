@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -18,31 +17,10 @@ from cograsp.perception import (
     deproject,
     perceive,
 )
+from shapes import ObjectSpec, Part, cylinder
 
-# --- a local stand-in of cograsp.grasping.catalog (same shape: name, height, parts) ---------
-
-
-@dataclass(frozen=True)
-class Part:
-    kind: str
-    size: tuple[float, ...]
-    pos: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    quat_wxyz: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
-
-
-@dataclass(frozen=True)
-class ObjectSpec:
-    name: str
-    height: float
-    parts: tuple[Part, ...]
-
-
-def _cylinder(name: str, radius: float, height: float) -> ObjectSpec:
-    return ObjectSpec(name, height, (Part("cylinder", (radius, height / 2), (0, 0, height / 2)),))
-
-
-CAN = _cylinder("can", 0.033, 0.122)
-TAPE = _cylinder("tape", 0.058, 0.048)
+CAN = cylinder("can", 0.033, 0.122)
+TAPE = cylinder("tape", 0.058, 0.048)
 BOTTLE = ObjectSpec(
     "plastic_bottle",
     0.21,
@@ -54,7 +32,7 @@ BOTTLE = ObjectSpec(
 CRACKER = ObjectSpec("cracker_box", 0.21, (Part("box", (0.08, 0.03, 0.105), (0, 0, 0.105)),))
 SUGAR = ObjectSpec("sugar_box", 0.176, (Part("box", (0.045, 0.019, 0.088), (0, 0, 0.088)),))
 KNOWN = (CAN, TAPE, BOTTLE, CRACKER, SUGAR)
-BIG_CAN = _cylinder("big_can", 0.05, 0.122)  # not in the database
+BIG_CAN = cylinder("big_can", 0.05, 0.122)  # not in the database
 
 # --- the scene: a table, the floor, objects; camera ~1.1 m from the table, 45 deg down ------
 

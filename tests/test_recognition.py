@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -16,35 +15,10 @@ from cograsp.perception.recognition import (
     recognise,
     sample_spec_surface,
 )
+from shapes import ObjectSpec, Part, box, cylinder
 
-# --- a local stand-in of cograsp.grasping.catalog (same shape: name, height, parts) ---------
-
-
-@dataclass(frozen=True)
-class Part:
-    kind: str
-    size: tuple[float, ...]
-    pos: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    quat_wxyz: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
-
-
-@dataclass(frozen=True)
-class ObjectSpec:
-    name: str
-    height: float
-    parts: tuple[Part, ...]
-
-
-def _cylinder(name: str, radius: float, height: float) -> ObjectSpec:
-    return ObjectSpec(name, height, (Part("cylinder", (radius, height / 2), (0, 0, height / 2)),))
-
-
-def _box(name: str, hx: float, hy: float, height: float) -> ObjectSpec:
-    return ObjectSpec(name, height, (Part("box", (hx, hy, height / 2), (0, 0, height / 2)),))
-
-
-CAN = _cylinder("can", 0.033, 0.122)
-TAPE = _cylinder("tape", 0.058, 0.048)
+CAN = cylinder("can", 0.033, 0.122)
+TAPE = cylinder("tape", 0.058, 0.048)
 BOTTLE = ObjectSpec(
     "plastic_bottle",
     0.21,
@@ -53,14 +27,14 @@ BOTTLE = ObjectSpec(
         Part("cylinder", (0.014, 0.03), (0, 0, 0.18)),
     ),
 )
-CRACKER = _box("cracker_box", 0.08, 0.03, 0.21)
-SUGAR = _box("sugar_box", 0.045, 0.019, 0.176)
-SQUARE = _box("square_box", 0.04, 0.04, 0.09)
+CRACKER = box("cracker_box", 0.08, 0.03, 0.21)
+SUGAR = box("sugar_box", 0.045, 0.019, 0.176)
+SQUARE = box("square_box", 0.04, 0.04, 0.09)
 KNOWN = (CAN, TAPE, BOTTLE, CRACKER, SUGAR, SQUARE)
 
 BALL = ObjectSpec("ball", 0.12, (Part("sphere", (0.06,), (0, 0, 0.06)),))  # can-high
-BIG_CAN = _cylinder("big_can", 0.05, 0.122)
-WIDE_BOX = _box("wide_box", 0.1, 0.1, 0.21)  # cracker-high
+BIG_CAN = cylinder("big_can", 0.05, 0.122)
+WIDE_BOX = box("wide_box", 0.1, 0.1, 0.21)  # cracker-high
 UNKNOWN = (BALL, BIG_CAN, WIDE_BOX)
 
 # table frame: camera 0.8 m back and 0.8 m up, looking down at ~45 deg at the origin
