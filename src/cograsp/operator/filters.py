@@ -21,7 +21,7 @@ instead of producing NaN, so the filters do not check (they sit on the hot path)
   Filter for Noisy Input in Interactive Systems", CHI 2012, doi:10.1145/2207676.2208639): a
   first-order low-pass whose cutoff rises with the (low-passed) speed, so that it smooths
   strongly at rest (little jitter) and follows quickly when moving (little lag). It is the
-  better default: at 30 Hz on a 0.5 rad/s ramp it lags about 35 ms against the mean filter's
+  better default: at 30 Hz on a 0.5 rad/s ramp it lags about 20 ms against the mean filter's
   67 ms, and at rest its jitter is lower (tests/test_filters.py). During fast motion it lets
   more noise through than the mean filter; that is the trade the paper makes on purpose
   (jitter matters at rest, lag matters in motion).
