@@ -101,7 +101,7 @@ def _figure(doc: dict[str, Any], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(MAP_OBJECTS), figsize=(10, 4.2))
+    fig, axes = plt.subplots(1, len(MAP_OBJECTS), figsize=(10, 4.8))
     colours = {"success": "tab:green", "not detected": "lightgray"}
     for ax, o in zip(axes, MAP_OBJECTS, strict=True):
         mine = [t for t in doc["trials"] if t["params"]["object"] == o]

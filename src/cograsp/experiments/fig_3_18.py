@@ -5,12 +5,18 @@ Thesis 3.4.5, Fig. 3.18: the box of Fig. 3.17 is turned about the vertical by th
 (eq. 2.36-2.43) the steady-state hand yaw is compared with the object's: errors 0.1611 to
 3.6081 deg. Also Table 3.5's failing angles again, now with the adjustment.
 
-A turn about the vertical tilts a *vertical* face relative to the palm, so the yaw test uses
-the ``side`` approach (the sensors face the box's 137 x 120 mm side; the assistance's roll,
-about x_tool = the vertical, matches it). Seen from above (``top``, Table 3.5's geometry) the
-box's top face stays parallel to the palm whatever theta, so no sensor difference exists for
-the adjustment to act on: the failing angles are rerun in that geometry with the adjustment
-on, and the result says whether it helps there.
+Both parts use the ``side`` approach and the catalog ``box`` of
+:mod:`cograsp.experiments.table_3_5`, the hand's start pose built for theta = 0 and kept.
+The failing angles are rerun exactly as Table 3.5 (57 mm face at theta = 0), now with the
+adjustment. The yaw test turns the box from yaw ``BOX_FACE_YAW_DEG`` = 90 deg, its 137 mm wide
+side facing the sensors: a turn about the vertical tilts that vertical face about x_tool (the
+vertical), which the assistance's roll (eq. 2.36, 2.38, sensors 2 and 3, 4.5 cm apart across
+the face) matches, the thesis' "yaw" of the hand; the 57 mm face would leave sensor 3 off the
+face at +-45 deg (40 mm projected), breaking the flat-face assumption of 2.3.3. Sensor 2
+starts facing the middle of the face (``centred``), so that all three sensors see it at every
+theta. The yaw test does not grasp: the hand stays open (the preshaped thumb would reach
+the 137 mm face and push the box) and the steady-state orientation is read after
+``AUTONOMOUS_TIMEOUT_S`` or at the auto-close, whichever comes first.
 
 Error: |hand yaw - face yaw| at the end of the trial (the hand's palm normal about the
 vertical; the yaw of the box's face, its yaw less BOX_FACE_YAW_DEG, measured at the end since
@@ -23,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from cograsp.experiments.registry import Experiment, register
-from cograsp.experiments.table_3_5 import run_box_trial, summarise_success
+from cograsp.experiments.table_3_5 import BOX_BASE_YAW_DEG, run_box_trial, summarise_success
 
 __all__ = ["FIG_3_18", "THESIS_MAX_ERROR_DEG", "THESIS_MIN_ERROR_DEG", "YAW_SAMPLES_DEG"]
 
@@ -35,9 +41,9 @@ THESIS_MAX_ERROR_DEG = 3.6081
 THESIS_MIN_ERROR_DEG = 0.1611
 """Thesis 3.4.5: minimum hand-object yaw error."""
 
-BOX_FACE_YAW_DEG = 90.0
-"""Base yaw of the box in the yaw test: its 137 x 120 mm side faces the sensors, so that at
-+-45 deg the face in view is still the widest one (the flat-face assumption of 2.3.3)."""
+BOX_FACE_YAW_DEG = BOX_BASE_YAW_DEG + 90.0
+"""Base yaw [deg] of the box: its 137 x 120 mm side faces the sensors, so that at +-45 deg the
+face in view is still the widest one (the flat-face assumption of 2.3.3)."""
 
 FAILING_ANGLES_DEG = (105, 120, 135)
 """Table 3.5's failing angles, rerun with the adjustment."""
@@ -62,16 +68,18 @@ def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
 
         from cograsp.scenarios.ir import run_ir_autonomous
 
-        yaw = float(np.deg2rad(BOX_FACE_YAW_DEG + params["angle_deg"]))
-        res = run_ir_autonomous("box", seed=seed, yaw=yaw, approach="side", centred=True,
-                                orientation=True, ratio=0.0, lift=False)
+        base = float(np.deg2rad(BOX_FACE_YAW_DEG))
+        yaw = base + float(np.deg2rad(params["angle_deg"]))
+        res = run_ir_autonomous("box", seed=seed, yaw=yaw, start_yaw=base, approach="side",
+                                centred=True, orientation=True, ratio=0.0, lift=False,
+                                hand="open")
         d = res.result.details
         face = _wrap90(d["object_yaw_deg"] - BOX_FACE_YAW_DEG)  # the face's yaw
         err = abs(_wrap90(d["hand_yaw_deg"] - face))
         return {"yaw_error_deg": err, "hand_yaw_deg": d["hand_yaw_deg"],
                 "object_yaw_deg": face, "auto_closed": d["auto_closed"],
                 "detected": d["detected"], "success": d["auto_closed"]}
-    return run_box_trial(params, seed, orientation=True, approach="top")
+    return run_box_trial(params, seed, orientation=True)
 
 
 def _summarise(trials: list[dict[str, Any]]) -> dict[str, Any]:

@@ -115,8 +115,10 @@ def _figure(doc: dict[str, Any], path: Path) -> None:
     ax.set_aspect("equal")
     ax.legend(fontsize=7)
     m = doc["measured"]
-    ax.set_title(f"Tracking a moving can (Fig. 3.20): RMS {m['rms_error_cm']} cm, "
-                 f"max {m['max_error_cm']} cm", fontsize=8)
+    ax.set_title(f"Tracking a moving {tr['params']['object']} (Fig. 3.20), simulation: RMS "
+                 f"{m['rms_error_cm']} cm, max {m['max_error_cm']} cm, tracked to the end: "
+                 f"{m['tracked_to_end']}\n(thesis: sensor 3 follows the object with an offset; "
+                 "no error numbers)", fontsize=8)
     for k, name in enumerate("xy"):
         a = fig.add_subplot(2, 2, 2 + 2 * k)
         a.plot(t, ob[:, k], "b-", label="object")

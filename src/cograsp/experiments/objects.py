@@ -7,6 +7,14 @@ fails because the IR sensors do not see it. Here each catalog object is put in f
 hand (side approach of :func:`cograsp.scenarios.ir.ir_start_pose`, sensor 2 facing the middle
 of the object: a person "hands over an object to the robot in the range of IR sensors") and the
 assistance alone moves and closes the hand; the standard grasp check judges.
+
+Closing rule: the literal auto-close of 3.4.2 (r2 < 5 cm while r1 and r3 > 10 cm), i.e.
+``close_needs_edges=False``. The default refinement (sensors 1 and 3 must first have found
+their edges) assumes a face wider than the 4.5 cm sensor spacing; a slim object such as the
+18 mm marker is seen by one sensor only ("if only one sensor detects the object, the hand also
+will move close to the object", 3.4.4), so sensor 3 can never find an edge while sensor 2
+still sees the object, and the hand would never close. The hand cannot know in advance which
+handed-over object is slim, so one rule holds for all five objects.
 """
 
 from __future__ import annotations
@@ -37,7 +45,7 @@ def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
     from cograsp.scenarios.ir import autonomous_trial_json, run_ir_autonomous
 
     res = run_ir_autonomous(params["object"], seed=seed, approach="side", centred=True,
-                            orientation=False, ratio=0.0)
+                            orientation=False, ratio=0.0, close_needs_edges=False)
     return autonomous_trial_json(res)
 
 

@@ -6,8 +6,16 @@ orientation is fixed and only the position adjustment runs (no orientation adjus
 5 trials per angle. The thesis' failures at 105-135 deg come from the fingers colliding
 with the turned box.
 
-Here: the catalog ``box`` (137 x 57 mm top face, 120 mm tall) on the table, the hand above it
-palm down (``top`` approach, the sensors facing that 137 x 57 mm face), autonomous mode
+Here: the ``side`` approach of every IR experiment (the sensors look horizontally at a
+vertical face of the box, :func:`cograsp.scenarios.ir.ir_start_pose`). The catalog ``box`` is
+57 x 137 mm in footprint and 120 mm tall; at theta = 0 (yaw ``BOX_BASE_YAW_DEG`` = 0) its
+57 mm wide, 120 mm tall side faces the sensors: the thesis' face read as a box standing on
+end, 57 mm across and 137 mm tall (the catalog's 120 mm). The width across the face is what
+the hand spans between its opposed thumb and its fingers (about 8 cm,
+``model_builder.IR3_ALONG``), so the 137 mm side, which faces the sensors at theta = 90 deg,
+cannot be wrapped in this hand model. The hand's start pose is built once, for theta = 0
+(sensor 3 1 cm inside the far edge, sensor 1 inside the top edge) and kept for every theta
+(the thesis' fixed hand orientation); the box is turned about its own centre. Autonomous mode
 (r = 0), orientation adjustment off, the standard grasp check. The seed varies the sensor
 noise and timing (and, as in the thesis' repeated trials, nothing else).
 """
@@ -35,8 +43,11 @@ THESIS_SUCCESS = {
 }
 """Thesis Table 3.5: successes out of 5 per angle [deg]."""
 
-APPROACH = "top"
-"""The hand faces the box's 137 x 57 mm face, which is the catalog box's top."""
+APPROACH = "side"
+"""The sensors face a vertical side of the box (module docstring)."""
+
+BOX_BASE_YAW_DEG = 0.0
+"""Catalog-box yaw [deg] at theta = 0: its 57 mm wide, 120 mm tall side faces the sensors."""
 
 
 def _plan(quick: bool) -> list[dict[str, Any]]:
@@ -45,19 +56,20 @@ def _plan(quick: bool) -> list[dict[str, Any]]:
     return [{"angle_deg": a, "repeat": k} for a in angles for k in range(n)]
 
 
-def run_box_trial(
-    params: dict[str, Any], seed: int, orientation: bool, approach: str
-) -> dict[str, Any]:
-    """One autonomous grasp of the box turned by params["angle_deg"] (shared with fig-3.18)."""
+def run_box_trial(params: dict[str, Any], seed: int, orientation: bool) -> dict[str, Any]:
+    """One autonomous grasp of the box turned by params["angle_deg"] [deg] from its theta = 0
+    yaw, the hand at the theta = 0 start (shared with fig-3.18)."""
     from cograsp.scenarios.ir import autonomous_trial_json, run_ir_autonomous
 
-    res = run_ir_autonomous("box", seed=seed, yaw=float(np.deg2rad(params["angle_deg"])),
-                            approach=approach, orientation=orientation, ratio=0.0)  # type: ignore[arg-type]
+    base = float(np.deg2rad(BOX_BASE_YAW_DEG))
+    res = run_ir_autonomous("box", seed=seed, yaw=base + float(np.deg2rad(params["angle_deg"])),
+                            start_yaw=base, approach=APPROACH, orientation=orientation,
+                            ratio=0.0)
     return autonomous_trial_json(res)
 
 
 def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
-    return run_box_trial(params, seed, orientation=False, approach=APPROACH)
+    return run_box_trial(params, seed, orientation=False)
 
 
 def summarise_success(trials: list[dict[str, Any]]) -> dict[str, Any]:

@@ -1,28 +1,36 @@
 """Scenario ``ir``: IR-assisted grasping of an unknown object (thesis 2.3, 3.4).
 
-Two ways to run the assistance of :mod:`cograsp.stations.ir_arbiter`, both through the same
-robot station, arbiter and grasp check:
+Every trial here uses the thesis' side approach (Fig. 3.15-3.21: the sensors face "the
+surface facing the IR sensors", a vertical face of an object standing on the table): palm
+normal +y_tool horizontal toward the object, x_tool down (thumb on top), z_tool forward. The
+sensors then look horizontally; sensor 1 sits 4.5 cm above sensor 2 and finds the object's
+top edge, sensor 3 4.5 cm ahead and finds its far edge; the hand holds the object between the
+opposed thumb and the fingers curled around that far edge. A rotation of the object about the
+vertical tilts its face about x_tool: the assistance's roll (eq. 2.36, 2.38). Two ways to run
+the assistance of :mod:`cograsp.stations.ir_arbiter`, through the same robot station, arbiter
+and grasp check:
 
-- :func:`run_ir` (the registered scenario): a simulated operator
-  (:mod:`cograsp.operator.human`) roughly drives the right hand toward the object, aiming at a
-  pre-grasp region above it (the palm ``OPERATOR_ABOVE_TOP_M`` over the object's top, inside
-  the sensors' 4-12 cm range); with the wrist held the palm faces down, so the sensors look
-  down at the object's top. Once a sensor detects it, the assistance blends in (ratio r) and
-  finds the edges; the hand closes automatically (or when the operator raises the left hand),
-  and the grasp check lifts and judges. The operator does not close the hand themselves: in
-  the thesis' assisted trials the closing is the auto-close or the left-hand override (3.4.2).
+- :func:`run_ir` / :func:`run_ir_session` (the registered scenario, thesis 3.4.1-3.4.2): a
+  simulated operator (:class:`IROperatorSource`) teleoperates J0..J3 with the right wrist held
+  at :data:`IR_WRIST_DEG` (forearm roll J4 = 90 deg: the side orientation when the forearm
+  points forward). Told to grasp from the side, the operator reaches a via point above and
+  beside the object, then one beside it (:data:`VIA_ABOVE_M`, :data:`VIA_STANDOFF_M`), then the
+  side pre-grasp of :func:`ir_operator_goal`. Once a sensor detects the object the arbiter
+  levels the held orientation to the side orientation (``level_side_orientation``) and the
+  assistance blends in (ratio r) and finds the edges; the hand closes by the auto-close, or
+  when the instructed operator, having waited :data:`OPERATOR_HOLD_S`, raises the left hand
+  (the manual override); the operator never closes the right hand themselves (3.4.2), except
+  in full teleoperation (r = inf). The grasp check then lifts and judges.
 - :func:`run_ir_autonomous`: the thesis' entirely autonomous mode (3.4.3-3.4.6, r = 0): the
-  hand is placed at a start pose near the object and the assistance alone moves it. The
-  start pose is built by :func:`ir_start_pose` from an approach:
-
-  * ``side`` (the thesis' experiments, Fig. 3.15-3.21: the sensors face a vertical surface of
-    the object, "the surface facing the IR sensors"): palm normal +y_world toward the object,
-    x_tool down (thumb on top), z_tool forward (+x_world). Sensor 1 is then 4.5 cm above
-    sensor 2 and finds the object's top edge, sensor 3 4.5 cm ahead and finds its far edge;
-    the fingers reach past the far edge and wrap it. A rotation of the object about the
-    vertical tilts its face about x_tool: the assistance's roll (eq. 2.36, 2.38).
-  * ``top`` (teleoperation's geometry): palm down, z_tool forward; sensor 1 finds the left
-    edge of the top face, sensor 3 its far edge.
+  hand is put at once at the start pose of :func:`ir_start_pose` (sensor 2
+  :data:`START_DEPTH_M` from the near face, sensors 1 and 3 :data:`START_EDGE_INSET_M` inside
+  the top and far edges, or sensor 2 facing the middle of the object with ``centred``),
+  built for the object at its nominal place and yaw; the object may then be offset, turned or
+  moved (``dx``, ``dy``, ``yaw``, ``motion``) with the sensors fixed, and the assistance alone
+  moves the hand. ``close_needs_edges`` chooses between the default closing rule (sensors 1 and
+  3 must have found their edges) and the literal 3.4.2 rule (slim objects).
+  :func:`autonomous_trial_json` is what the experiments keep of a trial. A ``top`` approach
+  (palm down over the top face) is kept for comparison; no experiment uses it.
 
 The whole loop runs at the stations' 30 Hz with 2 ms physics, the grasp monitor watching, as
 :mod:`cograsp.scenarios.teleop`.
@@ -146,6 +154,7 @@ def ir_start_pose(
     depth_m: float = START_DEPTH_M,
     inset_m: float = START_EDGE_INSET_M,
     centred: bool = False,
+    yaw: float = 0.0,
 ) -> IRStart:
     """Where the autonomous trials place the hand for an object at its nominal position.
 
@@ -153,12 +162,15 @@ def ir_start_pose(
     inside the edges they must find (the top and far edges for ``side``, the left and far
     edges of the top face for ``top``); ``centred``: sensor 2 over the middle of the face
     instead (slim objects, which only one sensor sees). p_world_object: (3,) footprint
-    centre [m] of the object at the position the map is centred on.
+    centre [m] of the object at the position the map is centred on; yaw [rad]: the object's
+    yaw about the vertical that the pose is built for (the sensors stay there when an
+    experiment then turns the object).
     """
     obj = get_object(object_name)
     R = _rotation(approach)
     p = np.asarray(p_world_object, dtype=float)
-    half = _half_extents(object_name)
+    half = _half_extents(object_name, yaw)
+    half_y = half[1]
     top = p[2] + obj.height
     if centred:
         half = np.array([IR_SPACING, IR_SPACING]) + inset_m
@@ -167,7 +179,7 @@ def ir_start_pose(
         # edge, sensor 3 (4.5 cm ahead) inside the far edge.
         s2 = np.array([
             p[0] + half[0] - inset_m - IR_SPACING,
-            p[1] - _half_extents(object_name)[1] - depth_m,
+            p[1] - half_y - depth_m,
             top - inset_m - IR_SPACING,
         ])
     else:
@@ -182,14 +194,17 @@ def ir_start_pose(
     return IRStart(T, approach)
 
 
-def _half_extents(object_name: str) -> FloatArray:
-    """Half-extents (2,) [m] of the object's footprint along world x and y at yaw 0."""
+def _half_extents(object_name: str, yaw: float = 0.0) -> FloatArray:
+    """Half-extents (2,) [m] of the object's footprint along world +x and -y (the near face
+    of the side approach) for the object at ``yaw`` [rad] about the vertical."""
     from cograsp.grasping.grasp_db import _footprint_radius
 
     obj = get_object(object_name)
+    c, s = math.cos(yaw), math.sin(yaw)
+    # World directions +x and -y, expressed in the object's frame (rotated by -yaw).
     return np.array([
-        _footprint_radius(obj, np.array([1.0, 0.0, 0.0])),
-        _footprint_radius(obj, np.array([0.0, 1.0, 0.0])),
+        _footprint_radius(obj, np.array([c, -s, 0.0])),
+        _footprint_radius(obj, np.array([-s, -c, 0.0])),
     ])
 
 
@@ -250,6 +265,8 @@ def run_ir_autonomous(
     hand: str = "preshape",
     centred: bool = False,
     auto_close: bool = True,
+    close_needs_edges: bool = True,
+    start_yaw: float = 0.0,
 ) -> IRAutonomousResult:
     """One trial of the autonomous IR assistance (thesis 3.4.3-3.4.6).
 
@@ -257,7 +274,10 @@ def run_ir_autonomous(
     object is placed at base + (dx, dy) [m] with ``yaw`` [rad]. With ``motion`` the object is
     moved kinematically (the tracking experiment) for ``duration_s`` and no grasp is made.
     The seed drives the sensor noise and timing only. hand: "preshape" (thumb opposed, the
-    grasp) or "open"; centred: see :func:`ir_start_pose`; auto_close: the 3.4.2 rule.
+    grasp) or "open"; centred: see :func:`ir_start_pose`; auto_close: the 3.4.2 rule;
+    close_needs_edges: see :class:`IRAssistConfig` (False: the literal rule, for objects that
+    only one sensor sees); start_yaw [rad]: the object yaw the start pose is built for (the
+    hand stays there when ``yaw`` turns the object away from it).
     """
     wall = time.perf_counter()
     rng = np.random.default_rng(seed)
@@ -266,12 +286,13 @@ def run_ir_autonomous(
     robot = SimRobot(world)
     robot.command_hand("right", HandCommand.PRESHAPE if hand == "preshape" else HandCommand.OPEN)
     p_nominal = np.array([base[0], base[1], TABLE_TOP_Z])
-    start = ir_start_pose(object_name, p_nominal, approach, centred=centred)
+    start = ir_start_pose(object_name, p_nominal, approach, centred=centred, yaw=start_yaw)
     log = TrajectoryLog()
     sensors = SimProximitySensors(world, np.random.default_rng(rng.integers(2**32)))
     arbiter_args: dict[str, Any] = {
         "sensors": sensors,
-        "config": _assist_config(ratio, orientation, auto_close=auto_close),
+        "config": _assist_config(ratio, orientation, auto_close=auto_close,
+                                 close_needs_edges=close_needs_edges),
         "autonomous": True,
         "record": record,
     }
