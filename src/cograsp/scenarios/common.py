@@ -13,7 +13,14 @@ from cograsp.robot.ik import WholeBodyIKSolution, solve_arm, solve_with_torso
 from cograsp.sim.grasp_check import GraspMonitor
 from cograsp.sim.robot import SimRobot
 
-__all__ = ["TrialResult", "TrajectoryLog", "move_arm", "shoulder_position", "solve_tool_pose"]
+__all__ = [
+    "hold_wrist",
+    "TrialResult",
+    "TrajectoryLog",
+    "move_arm",
+    "shoulder_position",
+    "solve_tool_pose",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -95,3 +102,15 @@ def move_arm(
             log.sample(robot, side)
 
     return robot.move_arm(side, q_goal, timeout_s, observe, q_torso=q_torso)
+
+
+def hold_wrist(robot: SimRobot, wrist_rad: FloatArray, side: kin.Side = "right") -> None:
+    """Start an arm's wrist J4..J6 at the posture [rad] that teleoperation holds (the rest of
+    the arm at home), and make the robot hold it."""
+    import mujoco
+
+    w = robot.world
+    w.data.qpos[w.arms[side].qpos[4:]] = wrist_rad
+    w.data.qvel[:] = 0.0
+    mujoco.mj_forward(w.model, w.data)
+    robot.hold_current()

@@ -40,9 +40,10 @@ from cograsp.operator.human import FRAME_RATE_HZ, OperatorObservation
 from cograsp.operator.recording import RecordingWriter
 from cograsp.operator.simulated_source import SimulatedOperatorSource
 from cograsp.robot.interface import HandCommand
+from cograsp.robot.model_builder import FINGER_RADIUS, PALM_HALF
 from cograsp.scenarios import register_scenario
-from cograsp.scenarios.common import TrajectoryLog, TrialResult, shoulder_position
-from cograsp.scenarios.teleop import TELEOP_PLACEMENT
+from cograsp.scenarios.common import TrajectoryLog, TrialResult, hold_wrist, shoulder_position
+from cograsp.scenarios.teleop import TELEOP_PLACEMENT, TELEOP_WRIST_DEG
 from cograsp.sim.grasp_check import GraspMonitor, close_and_lift
 from cograsp.sim.perception import (
     SimTablePerception,
@@ -74,10 +75,10 @@ GOAL_BESIDE_M = 0.07
 """The operator's goal: the tool point this far [m] from the object's surface, beside it on
 the operated hand's side (design choice within "near the object, 5-8 cm beside it")."""
 GOAL_ABOVE_TOP_M = 0.05
-"""... and this far [m] above the object's top: the palm-down hand, its fingers pointing
-forward, comes down beside the object without sweeping over it (design choice; an operator
-who aims at the object's height knocks it over on the way down from the start posture, which
-holds the hand above and behind the object)."""
+"""... and the lower edge of the (upright, teleoperation's wrist) palm this far [m] above the
+object's top: the hand comes down beside the object without sweeping into it (design choice;
+an operator who aims at the object's height knocks it over on the way down from the start
+posture, which holds the hand above and behind the object)."""
 GESTURE_TIMEOUT_S = 40.0
 """The trial gives up after this much simulated time [s] (as teleop's TELEOP_TIMEOUT_S)."""
 LOG_EVERY_STEPS = 10
@@ -131,7 +132,9 @@ def gesture_goal(
     right = np.array([toward[1], -toward[0], 0.0])
     radius = _footprint_radius(spec, _object_frame_dir(right, yaw))
     goal = np.asarray(p_world_object, float) + right * (radius + GOAL_BESIDE_M)
-    goal[2] = TABLE_TOP_Z + spec.height + GOAL_ABOVE_TOP_M
+    # With teleoperation's held wrist the palm stands upright: its lower edge is half a palm
+    # width below the tool point, and it is that edge the operator keeps above the object.
+    goal[2] = TABLE_TOP_Z + spec.height + GOAL_ABOVE_TOP_M + PALM_HALF[0] + FINGER_RADIUS
     return goal
 
 
@@ -175,11 +178,15 @@ def run_gesture(
     log = TrajectoryLog()
     robot = _LoggedRobot(world, log)
     robot.command_hand("right", HandCommand.PRESHAPE)
+    hold_wrist(robot, np.deg2rad(np.asarray(TELEOP_WRIST_DEG)))  # teleoperation's wrist
     perceiver = SimTablePerception(world, calib.T_base_camera, rng=int(rng.integers(2**31)))
     station = RobotStation(
         robot,
         RobotStationConfig(
-            side="right", on_close="autonomous", close_args={"perceiver": perceiver, "lift_m": 0.0}
+            side="right",
+            wrist_deg=TELEOP_WRIST_DEG,
+            on_close="autonomous",
+            close_args={"perceiver": perceiver, "lift_m": 0.0},
         ),
     )
     behaviour = station.behaviour

@@ -65,7 +65,7 @@ from cograsp.operator.skeleton import Joint, SkeletonFrame
 from cograsp.robot.interface import HandCommand
 from cograsp.robot.model_builder import IR_SPACING
 from cograsp.scenarios import register_scenario
-from cograsp.scenarios.common import TrajectoryLog, TrialResult, solve_tool_pose
+from cograsp.scenarios.common import TrajectoryLog, TrialResult, hold_wrist, solve_tool_pose
 from cograsp.sim.grasp_check import GraspMonitor, close_and_lift
 from cograsp.sim.proximity import SimProximitySensors, sensor_origins_tool
 from cograsp.sim.robot import SimRobot
@@ -485,16 +485,6 @@ LEFT_HAND_RAISE_TRACKER_M = np.array([0.05, 0.35, 0.0])
 well above the shoulder (twice the station's 0.15 m threshold)."""
 
 
-def _place_wrist(robot: SimRobot, wrist_rad: FloatArray) -> None:
-    """Start the right wrist at the held posture J4..J6 [rad] (the arm otherwise at home)."""
-    w = robot.world
-    d = w.data
-    d.qpos[w.arms["right"].qpos[4:]] = wrist_rad
-    d.qvel[:] = 0.0
-    mujoco.mj_forward(w.model, d)
-    robot.hold_current()
-
-
 def run_ir_session(
     object_name: str = "can",
     seed: int = 0,
@@ -538,7 +528,7 @@ def run_ir_session(
     robot = SimRobot(world)
     robot.command_hand("right", HandCommand.PRESHAPE)
     wrist = np.deg2rad(np.asarray(IR_WRIST_DEG))
-    _place_wrist(robot, wrist)
+    hold_wrist(robot, wrist)
     full_teleop = math.isinf(ratio)
     closes = full_teleop if operator_closes is None else operator_closes
     sensors = SimProximitySensors(world, np.random.default_rng(rng.integers(2**32)))

@@ -39,7 +39,6 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Literal
 
-import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
@@ -61,7 +60,7 @@ from cograsp.robot.model_builder import (
     PHALANX_LENGTH,
 )
 from cograsp.scenarios import register_scenario
-from cograsp.scenarios.common import TrajectoryLog, TrialResult, shoulder_position
+from cograsp.scenarios.common import TrajectoryLog, TrialResult, hold_wrist, shoulder_position
 from cograsp.sim.grasp_check import GraspMonitor, close_and_lift
 from cograsp.sim.robot import SimRobot
 from cograsp.sim.world import TABLE_TOP_Z, ObjectPlacement, World, WorldConfig
@@ -189,15 +188,6 @@ def teleop_path(
     return TeleopPath(via[None, :], grasp, approach)
 
 
-def _hold_wrist(robot: SimRobot, wrist_rad: FloatArray) -> None:
-    """Start the right wrist at the held posture J4..J6 [rad] (the arm otherwise at home)."""
-    w = robot.world
-    w.data.qpos[w.arms["right"].qpos[4:]] = wrist_rad
-    w.data.qvel[:] = 0.0
-    mujoco.mj_forward(w.model, w.data)
-    robot.hold_current()
-
-
 @register_scenario("teleop", "full teleoperation by a simulated operator", records=True)
 def run_teleop(
     object_name: str = "can",
@@ -236,7 +226,7 @@ def run_teleop(
     world = World(WorldConfig(objects=(place,)))
     robot = SimRobot(world)
     robot.command_hand("right", HandCommand.PRESHAPE)
-    _hold_wrist(robot, np.deg2rad(np.asarray(wrist_deg, dtype=float)))
+    hold_wrist(robot, np.deg2rad(np.asarray(wrist_deg, dtype=float)))
     station = RobotStation(
         robot, RobotStationConfig(side="right", on_close="close_hand", wrist_deg=wrist_deg)
     )
