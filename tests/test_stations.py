@@ -140,3 +140,13 @@ def test_teleop_demo_writes_a_replayable_recording(tmp_path) -> None:
         while (item := src.read()) is not None:
             frames += isinstance(item, SkeletonFrame)
     assert frames > 30
+
+
+def test_glove_closed_gesture_closes_the_hand(station) -> None:
+    """Three frames with the glove's 'closed' gesture close the robot hand like the cloud does."""
+    st, robot, world = station
+    for seq in (1, 2, 3):
+        cmd = OperatorCommand(seq / 30, seq, {"right": (0.5, 0.2, 0.0, 1.2)}, {}, False, "closed")
+        st.receive(cmd, seq / 30)
+        st.tick(seq / 30)
+    assert st.mode is Mode.GRASPING and robot.hand_command["right"] is HandCommand.CLOSE

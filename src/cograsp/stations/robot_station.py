@@ -249,7 +249,9 @@ class RobotStation:
             out = self.arbiter.step(self, cmd, t)
             if out.q_arm is not None:
                 self.robot.set_arm_target(self.config.side, out.q_arm)
-            closed = cmd.hand_closed.get(self.config.side)
+            # the hand state from the depth cloud, or the glove's "closed" gesture (thesis 2.1.2:
+            # the AcceleGlove is the other way of detecting the operator's hand)
+            closed = cmd.hand_closed.get(self.config.side) or cmd.gesture == "closed"
             self._closed_count = self._closed_count + 1 if closed else 0
             if self._closed_count >= self.config.close_frames:
                 self._start_close(t, "operator closed the hand")
