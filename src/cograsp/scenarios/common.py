@@ -8,12 +8,20 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from cograsp.operator.hand_state import HandState
+from cograsp.operator.human import FRAME_RATE_HZ, OperatorObservation
+from cograsp.operator.recording import RecordingWriter
+from cograsp.operator.skeleton import SkeletonFrame
 from cograsp.robot import kinematics as kin
 from cograsp.robot.ik import WholeBodyIKSolution, solve_arm, solve_with_torso
 from cograsp.sim.grasp_check import GraspMonitor
 from cograsp.sim.robot import SimRobot
+from cograsp.stations.messages import OperatorCommand
+from cograsp.stations.operator_station import OperatorStation
+from cograsp.stations.robot_station import RobotStation
 
 __all__ = [
+    "OperatorCycle",
     "hold_wrist",
     "TrialResult",
     "TrajectoryLog",
@@ -114,3 +122,66 @@ def hold_wrist(robot: SimRobot, wrist_rad: FloatArray, side: kin.Side = "right")
     w.data.qvel[:] = 0.0
     mujoco.mj_forward(w.model, w.data)
     robot.hold_current()
+
+
+class OperatorCycle:
+    """The 30 Hz cycle every operator scenario runs (thesis 3.2): what the operator sees on the
+    head-camera monitor, the operator station's command sent to the robot station as JSON (the
+    link), the session recorded, and physics with the robot's control up to the next tracker
+    frame (a grasp monitor watching every 10 steps)."""
+
+    def __init__(
+        self,
+        robot: SimRobot,
+        station: RobotStation,
+        ops: OperatorStation,
+        monitor: GraspMonitor | None = None,
+        writer: RecordingWriter | None = None,
+        camera: str = "head_camera",
+    ) -> None:
+        self.robot, self.world = robot, robot.world
+        self.station, self.ops, self.monitor, self.writer = station, ops, monitor, writer
+        self._cam = self.world.model.camera(camera).id
+        self.frame_no = 0
+        self._steps = 0
+
+    def observation(self, side: kin.Side = "right") -> OperatorObservation:
+        """The robot tool point and the head camera's pose, as the operator sees them now."""
+        d = self.world.data
+        T_cam = np.eye(4)
+        T_cam[:3, 3] = d.cam_xpos[self._cam]
+        T_cam[:3, :3] = d.cam_xmat[self._cam].reshape(3, 3)
+        return OperatorObservation(self.world.tool_pose(side)[:3, 3], T_cam)
+
+    def send(
+        self,
+        frame: SkeletonFrame,
+        hand: HandState | None,
+        operator_closed: bool | None = None,
+    ) -> OperatorCommand:
+        """Operator station -> JSON -> robot station for one tracker frame; record it."""
+        t = self.world.time
+        cmd = self.ops.step(frame, hand_right=hand)
+        self.station.receive(cmd.to_json(), t)
+        self.station.tick(t)
+        if self.writer is not None:
+            self.writer.write_frame(frame)
+            if hand is not None:
+                extra = {} if operator_closed is None else {"operator_closed": operator_closed}
+                self.writer.write_hand_state(frame.timestamp_s, "right", hand.value, **extra)
+            q4 = cmd.q_arm.get("right")
+            if q4 is not None:
+                self.writer.write_command(frame.timestamp_s, "right", list(q4))
+        return cmd
+
+    def advance(self) -> None:
+        """Run control and physics up to the next tracker frame (1/30 s)."""
+        self.frame_no += 1
+        t_next = self.frame_no / FRAME_RATE_HZ
+        robot, world = self.robot, self.world
+        while world.time < t_next - 1e-9:
+            robot.tick()
+            world.step(1)
+            self._steps += 1
+            if self.monitor is not None and self._steps % 10 == 0:
+                self.monitor.observe()

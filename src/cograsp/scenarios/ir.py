@@ -53,7 +53,7 @@ from cograsp.errors import ConfigError, IKInfeasible
 from cograsp.grasping.catalog import get_object
 from cograsp.grasping.ir_assist import IRAssistConfig
 from cograsp.operator.hand_state import HandState, OperatorCloud, classify_hand
-from cograsp.operator.human import FRAME_RATE_HZ, OperatorObservation
+from cograsp.operator.human import FRAME_RATE_HZ
 from cograsp.operator.recording import (
     TOPIC_HAND_STATE,
     RecordingWriter,
@@ -65,7 +65,13 @@ from cograsp.operator.skeleton import Joint, SkeletonFrame
 from cograsp.robot.interface import HandCommand
 from cograsp.robot.model_builder import IR_SPACING
 from cograsp.scenarios import register_scenario
-from cograsp.scenarios.common import TrajectoryLog, TrialResult, hold_wrist, solve_tool_pose
+from cograsp.scenarios.common import (
+    OperatorCycle,
+    TrajectoryLog,
+    TrialResult,
+    hold_wrist,
+    solve_tool_pose,
+)
 from cograsp.sim.grasp_check import GraspMonitor, close_and_lift
 from cograsp.sim.proximity import SimProximitySensors, sensor_origins_tool
 from cograsp.sim.robot import SimRobot
@@ -565,28 +571,22 @@ def run_ir_session(
     steps_left = sorted(goal_steps, key=lambda g: g[0])
     monitor = GraspMonitor(robot, place.body_name)
     writer = RecordingWriter(recording) if recording is not None else None
-    cam = world.model.camera("head_camera").id
+    cycle = OperatorCycle(robot, station, ops, monitor, writer)
     dt_frame = 1.0 / FRAME_RATE_HZ
     ts: list[float] = []
     p_tool: list[FloatArray] = []
     p_s3: list[FloatArray] = []
-    steps = 0
-    frame_no = 0
     k_hand = 0
     hand = HandState.OPEN
     last: SkeletonFrame | None = None
     source.connect()
     try:
         while world.time < duration_s and station.mode is Mode.TELEOP:
-            frame_no += 1
             if live is not None:
-                while steps_left and frame_no * dt_frame >= steps_left[0][0]:
+                while steps_left and (cycle.frame_no + 1) * dt_frame >= steps_left[0][0]:
                     t_goal, g = steps_left.pop(0)
                     live.operator.set_goal(np.asarray(g, dtype=float), t_goal)
-                T_cam = np.eye(4)
-                T_cam[:3, 3] = world.data.cam_xpos[cam]
-                T_cam[:3, :3] = world.data.cam_xmat[cam].reshape(3, 3)
-                live.observe(OperatorObservation(world.tool_pose("right")[:3, 3], T_cam))
+                live.observe(cycle.observation())
                 frame = live.read()
                 cloud = live.hand_cloud()
                 hand = classify_hand(cloud.cloud, cloud.p_hand_joint).state
@@ -605,22 +605,10 @@ def run_ir_session(
                 while k_hand < len(hand_log) and hand_log[k_hand][0] <= frame.timestamp_s + 1e-9:
                     hand = hand_log[k_hand][1]
                     k_hand += 1
-            cmd = ops.step(frame, hand_right=hand if closes else None)
-            station.receive(cmd.to_json(), world.time)
-            station.tick(world.time)
-            if writer is not None:
-                writer.write_frame(frame)
+            cycle.send(frame, hand if closes else None)
+            if writer is not None and not closes:  # the hand state is recorded all the same
                 writer.write_hand_state(frame.timestamp_s, "right", hand.value)
-                q4 = cmd.q_arm.get("right")
-                if q4 is not None:
-                    writer.write_command(frame.timestamp_s, "right", list(q4))
-            t_next = frame_no * dt_frame
-            while world.time < t_next - 1e-9:
-                robot.tick()
-                world.step(1)
-                steps += 1
-                if steps % 10 == 0:
-                    monitor.observe()
+            cycle.advance()
             T = world.tool_pose("right")
             ts.append(world.time)
             p_tool.append(T[:3, 3].copy())

@@ -46,7 +46,6 @@ from cograsp.errors import ConfigError
 from cograsp.grasping.catalog import get_object
 from cograsp.grasping.grasp_db import plan_grasp
 from cograsp.operator.hand_state import classify_hand
-from cograsp.operator.human import FRAME_RATE_HZ, OperatorObservation
 from cograsp.operator.recording import RecordingWriter
 from cograsp.operator.simulated_source import SimulatedOperatorSource
 from cograsp.operator.subjects import Subject
@@ -60,7 +59,13 @@ from cograsp.robot.model_builder import (
     PHALANX_LENGTH,
 )
 from cograsp.scenarios import register_scenario
-from cograsp.scenarios.common import TrajectoryLog, TrialResult, hold_wrist, shoulder_position
+from cograsp.scenarios.common import (
+    OperatorCycle,
+    TrajectoryLog,
+    TrialResult,
+    hold_wrist,
+    shoulder_position,
+)
 from cograsp.sim.grasp_check import GraspMonitor, close_and_lift
 from cograsp.sim.robot import SimRobot
 from cograsp.sim.world import TABLE_TOP_Z, ObjectPlacement, World, WorldConfig
@@ -248,13 +253,9 @@ def run_teleop(
     log = TrajectoryLog()
     log.event(0.0, "teleoperation")
     writer = RecordingWriter(recording) if recording is not None else None
-    cam = world.model.camera("head_camera").id
-    dt_frame = 1.0 / FRAME_RATE_HZ
-    steps = 0
-    frame_no = 0
+    cycle = OperatorCycle(robot, station, ops, monitor, writer)
     try:
         while world.time < TELEOP_TIMEOUT_S and station.mode is Mode.TELEOP:
-            frame_no += 1
             if operator.arrived and next_goal < len(goals):  # a via point reached: on to the next
                 via_reached.append((world.time, world.tool_pose("right")[:3, 3].tolist()))
                 log.event(world.time, "via point")
@@ -262,32 +263,12 @@ def run_teleop(
                     goals[next_goal], world.time, close_on_arrival=next_goal == len(goals) - 1
                 )
                 next_goal += 1
-            T_cam = np.eye(4)
-            T_cam[:3, 3] = world.data.cam_xpos[cam]
-            T_cam[:3, :3] = world.data.cam_xmat[cam].reshape(3, 3)
-            source.observe(OperatorObservation(world.tool_pose("right")[:3, 3], T_cam))
+            source.observe(cycle.observation())
             frame = source.read()
             cloud = source.hand_cloud()
             hand = classify_hand(cloud.cloud, cloud.p_hand_joint).state
-            cmd = ops.step(frame, hand_right=hand)
-            station.receive(cmd.to_json(), world.time)
-            station.tick(world.time)
-            if writer is not None:
-                writer.write_frame(frame)
-                writer.write_hand_state(
-                    frame.timestamp_s, "right", hand.value, operator_closed=source.closed
-                )
-                q4 = cmd.q_arm.get("right")
-                if q4 is not None:
-                    writer.write_command(frame.timestamp_s, "right", list(q4))
-            # physics until the next tracker frame
-            t_next = frame_no * dt_frame
-            while world.time < t_next - 1e-9:
-                robot.tick()
-                world.step(1)
-                steps += 1
-                if steps % 10 == 0:
-                    monitor.observe()
+            cycle.send(frame, hand, operator_closed=source.closed)
+            cycle.advance()
             log.sample(robot)
     finally:
         source.close()
