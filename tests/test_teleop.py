@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from cograsp.scenarios.common import TrialResult
-from cograsp.scenarios.ir import IR_WRIST_DEG
 from cograsp.scenarios.teleop import (
     TELEOP_WRIST_DEG,
     VIA_STANDOFF_M,
@@ -77,6 +76,12 @@ def test_side_path_geometry() -> None:
     assert abs(dv[2]) < 1e-9
 
 
-def test_one_held_wrist() -> None:
-    """Full teleoperation holds the same wrist as the IR trials."""
-    assert tuple(TELEOP_WRIST_DEG) == tuple(IR_WRIST_DEG)
+def test_held_wrist_turns_the_palm_sideways() -> None:
+    """With the held wrist and the forearm level and forward, the palm faces sideways (+y)."""
+    from cograsp.robot.kinematics import fk_arm
+    from cograsp.robot.limits import arm_limits
+
+    q = np.deg2rad([90.0, 0.0, 0.0, 0.0, *TELEOP_WRIST_DEG])  # upper arm forward, straight
+    palm_normal = fk_arm(q)[:3, 1]
+    assert abs(palm_normal[1]) > 0.99  # +-y: facing sideways
+    assert arm_limits().contains(q)

@@ -48,7 +48,7 @@ from cograsp.scenarios.common import (
     hold_wrist,
     shoulder_position,
 )
-from cograsp.scenarios.teleop import TELEOP_PLACEMENT, TELEOP_WRIST_DEG
+from cograsp.scenarios.teleop import TELEOP_PLACEMENT
 from cograsp.sim.grasp_check import GraspMonitor, close_and_lift
 from cograsp.sim.perception import (
     SimTablePerception,
@@ -59,7 +59,7 @@ from cograsp.sim.robot import SimRobot
 from cograsp.sim.world import TABLE_TOP_Z, ObjectPlacement, World, WorldConfig
 from cograsp.stations.autonomy import AutonomousGrasp, Phase
 from cograsp.stations.operator_station import OperatorStation
-from cograsp.stations.robot_station import Mode, RobotStation, RobotStationConfig
+from cograsp.stations.robot_station import TELEOP_WRIST_DEG, Mode, RobotStation, RobotStationConfig
 
 __all__ = [
     "GESTURE_PLACEMENT",

@@ -79,7 +79,7 @@ from cograsp.sim.world import TABLE_TOP_Z, ObjectMotion, ObjectPlacement, World,
 from cograsp.stations.ir_arbiter import IRArbiter
 from cograsp.stations.messages import OperatorCommand
 from cograsp.stations.operator_station import OperatorStation
-from cograsp.stations.robot_station import Mode, RobotStation, RobotStationConfig
+from cograsp.stations.robot_station import TELEOP_WRIST_DEG, Mode, RobotStation, RobotStationConfig
 
 __all__ = [
     "AUTONOMOUS_TIMEOUT_S",
@@ -105,12 +105,8 @@ reaches its pre-grasp in ~1-3 s from a detection, see IRAssistConfig)."""
 OPERATOR_TIMEOUT_S = 40.0
 """The operator gives up after this long [s] (as the teleop scenario)."""
 
-IR_WRIST_DEG = (90.0, 0.0, 0.0)
-"""Right wrist J4..J6 [deg] held while teleoperating with the IR assistance: the forearm roll
-J4 = 90 deg turns the palm normal (+y_tool) to +y_world with x_tool down (thumb on top) when
-the forearm points forward, the side approach of every IR experiment (module docstring). The
-thesis teleoperates J0..J3 only and holds the wrist (2.1.3, 3.3.2); J4 = 90 deg is inside the
-+-110 deg range of Table 3.1's arm."""
+IR_WRIST_DEG = TELEOP_WRIST_DEG
+"""The IR trials hold teleoperation's wrist (J4 = 90 deg: the palm faces a vertical face)."""
 
 OPERATOR_HOLD_S = 6.0
 """After reaching its goal region the operator holds still this long [s] before giving up

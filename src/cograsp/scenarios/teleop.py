@@ -7,8 +7,8 @@ hand cloud), crosses the link as JSON, and the robot station sends J0..J3 to the
 wrist J4..J6 held (the thesis teleoperates four joints). When the operator closes the hand the
 robot closes its own; the grasp check then lifts and judges (one definition for every mode).
 
-The held wrist, :data:`TELEOP_WRIST_DEG`, is the IR trials' (``cograsp.scenarios.ir.
-IR_WRIST_DEG``: one robot, one setup): the forearm roll J4 = 90 deg turns the palm to face
+The held wrist, :data:`cograsp.stations.robot_station.TELEOP_WRIST_DEG`, is every
+teleoperation's (one robot, one set-up): the forearm roll J4 = 90 deg turns the palm to face
 sideways (+y_world, toward the body's midline) with the thumb up. The palm normal is then the
 elbow's hinge axis, so it stays horizontal however far the forearm pitches: the hand grasps
 from the side and cannot grasp from above. Measured with a perfect and the default operator
@@ -70,7 +70,12 @@ from cograsp.sim.grasp_check import GraspMonitor, close_and_lift
 from cograsp.sim.robot import SimRobot
 from cograsp.sim.world import TABLE_TOP_Z, ObjectPlacement, World, WorldConfig
 from cograsp.stations.operator_station import OperatorStation
-from cograsp.stations.robot_station import Mode, RobotStation, RobotStationConfig
+from cograsp.stations.robot_station import (
+    TELEOP_WRIST_DEG,
+    Mode,
+    RobotStation,
+    RobotStationConfig,
+)
 
 __all__ = [
     "APPROACH_ABOVE_M",
@@ -91,11 +96,6 @@ TELEOP_PLACEMENT = (0.42, -0.25)
 
 TELEOP_TIMEOUT_S = 40.0  # the operator gives up after this long (thesis trials took ~30 s)
 
-TELEOP_WRIST_DEG = (90.0, 0.0, 0.0)
-"""Right wrist J4..J6 [deg] held during every teleoperation (the thesis teleoperates J0..J3
-and holds the wrist, 2.1.3, 3.3.2): J4 = 90 deg, the palm facing sideways, thumb up (module
-docstring). Equal to ``cograsp.scenarios.ir.IR_WRIST_DEG`` (a test checks it); inside the
-+-110 deg range of J4."""
 
 VIA_STANDOFF_M = 0.07
 """Side approach: the via point lies this far [m] beside the grasp pose, away from the object

@@ -48,6 +48,7 @@ __all__ = [
     "Mode",
     "RobotStation",
     "RobotStationConfig",
+    "TELEOP_WRIST_DEG",
     "Transition",
     "register_arbiter",
     "register_close_behaviour",
@@ -129,6 +130,13 @@ def register_close_behaviour(
     return deco
 
 
+TELEOP_WRIST_DEG = (90.0, 0.0, 0.0)
+"""Right wrist J4..J6 [deg] held during every teleoperation: the thesis teleoperates J0..J3
+and holds the wrist (2.1.3, 3.3.2). J4 = 90 deg turns the palm to face sideways, thumb up,
+when the forearm points forward: a side grasp, the IR experiments' approach (3.4). Inside the
++-110 deg range of J4. The one place this posture is set; scenarios and tests refer here."""
+
+
 @dataclass(frozen=True)
 class RobotStationConfig:
     """side: the teleoperated arm. wrist_deg: J4..J6 held during direct teleoperation.
@@ -136,7 +144,7 @@ class RobotStationConfig:
     close_frames: consecutive 'closed' frames (30 Hz) that count as closing the hand."""
 
     side: Side = "right"
-    wrist_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    wrist_deg: tuple[float, float, float] = TELEOP_WRIST_DEG
     arbiter: str = "direct"
     on_close: str = "close_hand"
     command_timeout_s: float = 0.5
