@@ -70,7 +70,8 @@ def test_no_detection_is_direct_teleoperation() -> None:
     station, robot = _station(FakeSensors(NOTHING))
     q4s = [tuple(v + 0.01 * k for v in Q4) for k in range(10)]
     _run(station, q4s)
-    np.testing.assert_allclose(robot.q, [*q4s[-1], 0.0, 0.0, 0.0])
+    wrist = np.deg2rad(station.config.wrist_deg)
+    np.testing.assert_allclose(robot.q, [*q4s[-1], *wrist])
     assert not station.arbiter.engaged  # type: ignore[attr-defined]
 
 

@@ -78,7 +78,8 @@ def test_station_forwards_angles_and_holds_the_wrist(station) -> None:
     st.receive(_cmd(1).to_json(), world.time)
     st.tick(world.time)
     goal = robot.goal_of("right")
-    assert np.allclose(goal[:4], (0.5, 0.2, 0.0, 1.2)) and np.allclose(goal[4:], 0.0)
+    assert np.allclose(goal[:4], (0.5, 0.2, 0.0, 1.2))
+    assert np.allclose(goal[4:], np.deg2rad(st.config.wrist_deg))
 
 
 def test_stale_and_repeated_commands_are_ignored(station) -> None:
