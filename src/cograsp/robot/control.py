@@ -131,6 +131,10 @@ HAND_KD = (0.02, 0.004, 0.004, 0.004, 0.004)
 HAND_GAINS = PIDGains(K=HAND_KP, D=HAND_KD, I=(0.0,) * 5)
 """The hand's position mode is eq. 3.2 without the integral term (tendon position control)."""
 
+OPEN_THUMB_ROLL = float(np.deg2rad(5.0))
+"""Thumb roll [rad] of the open hand: the H2R2 roll range is 3-132 deg (meka-robot.md), so the
+thesis' 0 deg is 2 deg past its stop; 5 deg is the nearest posture off the stop."""
+
 TORQUE_MODE_ACTUATORS = np.array([False, True, True, True, True])
 """In torque mode J1-J4 (thumb flexion and the three fingers) are torque controlled; J0 (the
 thumb roll) keeps its posture (thesis 3.1)."""
@@ -182,9 +186,10 @@ class HandController:
         self.target = np.asarray(held, dtype=float).copy()
 
     def open(self) -> None:
-        """Back to position control at 0 (thesis: "set J0-J5 to 0 degrees")."""
+        """Back to position control at 0 (thesis: "set J0-J5 to 0 degrees"); the thumb roll,
+        whose range starts at 3 deg, goes to OPEN_THUMB_ROLL instead of pressing its stop."""
         self.mode = HandMode.POSITION
-        self.target = np.zeros(5)
+        self.target = np.array([OPEN_THUMB_ROLL, 0.0, 0.0, 0.0, 0.0])
 
     def setpoint(self) -> HandSetpoint:
         """The current set-points of the five actuators."""

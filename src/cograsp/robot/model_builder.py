@@ -260,7 +260,7 @@ def _hand(x: _Xml, side: kin.Side, tendons: list[str], actuators: list[str]) -> 
     # Thumb: roll (J0, direct drive) about -z swings it from the palm plane (-x) to opposing
     # (+y); two flexion joints (J1 tendon) curl it toward the fingers (+z).
     roll = _limits_deg("thumb_roll")
-    flex_hi = _limits_deg("thumb_flexion")[1]
+    flex_lo, flex_hi = _limits_deg("thumb_flexion")
     x.open(f'<body name="{h}_thumb_0" pos="{_f((mirror * THUMB_BASE[0], *THUMB_BASE[1:]))}">')
     jroll = f"{h}_thumb_roll"
     x.line(
@@ -278,7 +278,7 @@ def _hand(x: _Xml, side: kin.Side, tendons: list[str], actuators: list[str]) -> 
         jn = f"{h}_thumb_flex{k + 1}"
         tj.append(jn)
         x.line(
-            f'<joint name="{jn}" class="finger" axis="0 {_f(mirror)} 0" range="{_range(0, flex_hi)}"/>'
+            f'<joint name="{jn}" class="finger" axis="0 {_f(mirror)} 0" range="{_range(flex_lo, flex_hi)}"/>'
         )
         x.line(
             f'<geom class="hand_col" type="capsule" size="{FINGER_RADIUS + 0.001}" '
@@ -425,7 +425,7 @@ def build_meka_xml() -> str:
 HOME_ARM_DEG = (0.0, 10.0, 0.0, 90.0, 0.0, 0.0, 0.0)
 """Home posture of each arm [deg]: upper arm down, slightly abducted, forearm forward over
 the table (elbow at 90 deg), hands clear of the table edge."""
-HOME_THUMB_ROLL_DEG = 3.0  # thumb roll lower limit
+HOME_THUMB_ROLL_DEG = 5.0  # near the thumb roll's lower limit (3 deg), not on it
 
 
 def _home_qpos() -> np.ndarray:
