@@ -260,7 +260,8 @@ def _hand(x: _Xml, side: kin.Side, tendons: list[str], actuators: list[str]) -> 
     # Thumb: roll (J0, direct drive) about -z swings it from the palm plane (-x) to opposing
     # (+y); two flexion joints (J1 tendon) curl it toward the fingers (+z).
     roll = _limits_deg("thumb_roll")
-    flex_lo, flex_hi = _limits_deg("thumb_flexion")
+    # Flexion from 0 only: the H2R2's -81 deg would let the thumb bend backward under load.
+    flex_hi = _limits_deg("thumb_flexion")[1]
     x.open(f'<body name="{h}_thumb_0" pos="{_f((mirror * THUMB_BASE[0], *THUMB_BASE[1:]))}">')
     jroll = f"{h}_thumb_roll"
     x.line(
@@ -278,7 +279,7 @@ def _hand(x: _Xml, side: kin.Side, tendons: list[str], actuators: list[str]) -> 
         jn = f"{h}_thumb_flex{k + 1}"
         tj.append(jn)
         x.line(
-            f'<joint name="{jn}" class="finger" axis="0 {_f(mirror)} 0" range="{_range(flex_lo, flex_hi)}"/>'
+            f'<joint name="{jn}" class="finger" axis="0 {_f(mirror)} 0" range="{_range(0, flex_hi)}"/>'
         )
         x.line(
             f'<geom class="hand_col" type="capsule" size="{FINGER_RADIUS + 0.001}" '

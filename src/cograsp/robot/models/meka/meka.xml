@@ -122,10 +122,10 @@
                                 <joint name="right_hand_thumb_roll" class="finger" axis="0 0 -1" range="0.0523599 2.30383" stiffness="0" armature="0.002" damping="0.05"/>
                                 <geom class="hand_col" type="sphere" size="0.011" mass="0.02"/>
                                 <body name="right_hand_thumb_1" pos="0 0 0">
-                                  <joint name="right_hand_thumb_flex1" class="finger" axis="0 1 0" range="-1.41372 1.41372"/>
+                                  <joint name="right_hand_thumb_flex1" class="finger" axis="0 1 0" range="0 1.41372"/>
                                   <geom class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 -0.009 0 0" mass="0.025"/>
                                   <body name="right_hand_thumb_2" pos="-0.018 0 0">
-                                    <joint name="right_hand_thumb_flex2" class="finger" axis="0 1 0" range="-1.41372 1.41372"/>
+                                    <joint name="right_hand_thumb_flex2" class="finger" axis="0 1 0" range="0 1.41372"/>
                                     <geom class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 -0.035 0 0" mass="0.015"/>
                                   </body>
                                 </body>
@@ -212,10 +212,10 @@
                                 <joint name="left_hand_thumb_roll" class="finger" axis="0 0 1" range="0.0523599 2.30383" stiffness="0" armature="0.002" damping="0.05"/>
                                 <geom class="hand_col" type="sphere" size="0.011" mass="0.02"/>
                                 <body name="left_hand_thumb_1" pos="0 0 0">
-                                  <joint name="left_hand_thumb_flex1" class="finger" axis="0 -1 0" range="-1.41372 1.41372"/>
+                                  <joint name="left_hand_thumb_flex1" class="finger" axis="0 -1 0" range="0 1.41372"/>
                                   <geom class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 0.009 0 0" mass="0.025"/>
                                   <body name="left_hand_thumb_2" pos="0.018 0 0">
-                                    <joint name="left_hand_thumb_flex2" class="finger" axis="0 -1 0" range="-1.41372 1.41372"/>
+                                    <joint name="left_hand_thumb_flex2" class="finger" axis="0 -1 0" range="0 1.41372"/>
                                     <geom class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 0.035 0 0" mass="0.015"/>
                                   </body>
                                 </body>
