@@ -8,11 +8,9 @@ import mujoco
 import numpy as np
 import pytest
 
-pytest.importorskip("mink")
-
-from cograsp.robot import ik  # noqa: E402
-from cograsp.robot import kinematics as kin  # noqa: E402
-from cograsp.robot.ik_mink import MinkArmIK, arm_mjcf  # noqa: E402
+from cograsp.robot import ik
+from cograsp.robot import kinematics as kin
+from cograsp.robot.ik_mink import MinkArmIK, arm_mjcf  # mink is a dev dependency: no skip
 from cograsp.robot.limits import arm_limits  # noqa: E402
 
 LIMITS = arm_limits()
@@ -48,7 +46,6 @@ def test_mink_reaches_the_analytic_targets() -> None:
         np.testing.assert_allclose(kin.fk_arm(res.q), kin.fk_arm(analytic.q), atol=1e-4)
 
 
-@pytest.mark.skipif(not MEKA_XML.exists(), reason="full robot model not built yet")
 def test_mink_on_the_full_robot_model() -> None:
     """On meka.xml (torso and other arm frozen), mink reaches a world-frame target."""
     m = mujoco.MjModel.from_xml_path(str(MEKA_XML))

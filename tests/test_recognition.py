@@ -167,7 +167,8 @@ def test_unknown_part_kind_and_name_raise(database: ModelDatabase) -> None:
 
 
 def test_database_from_the_catalog() -> None:
-    """When the lead's catalog exists, every entry becomes a model."""
-    catalog = pytest.importorskip("cograsp.grasping.catalog")
+    """Every catalog entry becomes a model."""
+    from cograsp.grasping import catalog
+
     database = ModelDatabase.from_catalog()
     assert set(database.names) == {spec.name for spec in catalog.CATALOG.values()}
