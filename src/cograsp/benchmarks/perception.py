@@ -114,7 +114,8 @@ def perception_frame_ms(quick: bool) -> dict[str, Any]:
     last = frames[-1][1]
     r = last.result
     stages = {
-        "self_filter_ms": 1e3 * float(np.median([f.self_filter_s for _, f in frames])),
+        "self_filter_ms_of_above_table": 1e3
+        * float(np.median([f.self_filter_s for _, f in frames])),
         "plane_ms": 1e3 * float(np.median([f.result.timings.plane_s for _, f in frames])),
         "above_table_ms": 1e3 * float(np.median([f.result.timings.above_s for _, f in frames])),
         "clusters_ms": 1e3 * float(np.median([f.result.timings.clusters_s for _, f in frames])),

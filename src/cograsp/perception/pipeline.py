@@ -12,6 +12,7 @@ projected on the table, so a yaw on the table is (for a level table) a yaw in th
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -128,6 +129,7 @@ def perceive(
     database: ModelDatabase,
     config: PerceptionConfig | None = None,
     rng: np.random.Generator | int | None = 0,
+    keep: Callable[[FloatArray], NDArray[np.bool_]] | None = None,
 ) -> PerceptionResult:
     """Find the known objects on the table in one depth frame.
 
@@ -135,6 +137,9 @@ def perceive(
         z forward; :func:`cograsp.perception.depth_camera.deproject`).
     T_base_camera: (4, 4) camera -> robot base (from :mod:`cograsp.perception.calibration`).
     database: the known objects. rng: seed or Generator for RANSAC (deterministic by default).
+    keep: an optional filter of the candidate object points (camera frame, (M, 3) -> (M,)
+        bool): the robot self-filter goes here, so that it tests only the points above the
+        table instead of the whole frame.
     Raises ObjectNotFound when no table plane is found; no recognised object is not an error.
     """
     config = config or PerceptionConfig()
@@ -158,6 +163,8 @@ def perceive(
     bounds = TableBounds.from_plane(points, plane, T_camera_table)
     heights = plane.signed_distance(points)
     candidates = np.flatnonzero((heights > config.min_height_m) & (heights < config.max_height_m))
+    if keep is not None:
+        candidates = candidates[keep(points[candidates])]
     p_table = to_table(points[candidates], T_camera_table)
     p_table = p_table[bounds.contains(p_table[:, :2], config.bounds_margin_m)]
     t2 = time.perf_counter()

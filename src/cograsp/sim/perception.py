@@ -137,7 +137,8 @@ class SimPerceptionFrame:
 
     result: the pipeline's output (objects in the base frame); n_points: the rendered cloud's
     size; n_removed: points (of the decimated cloud) removed by the self-filter; capture_s,
-    self_filter_s: wall times [s] (the pipeline's own stages are in ``result.timings``).
+    self_filter_s: wall times [s]; the self-filter runs inside the pipeline's above-table stage
+    (``result.timings.above_s``), on the candidate points only.
     """
 
     result: PerceptionResult
@@ -148,8 +149,8 @@ class SimPerceptionFrame:
 
     @property
     def total_s(self) -> float:
-        """Self-filter plus pipeline wall time [s] (rendering excluded)."""
-        return self.self_filter_s + self.result.timings.total_s
+        """Pipeline wall time [s], self-filter included (rendering excluded)."""
+        return self.result.timings.total_s
 
 
 class SimTablePerception:
@@ -217,19 +218,30 @@ class SimTablePerception:
         """
         import time
 
-        t0 = time.perf_counter()
         points = np.asarray(points_camera)
         n_in = len(points)
         if n_in > self.config.max_points:  # the pipeline's own decimation, done first
             points = points[:: -(-n_in // self.config.max_points)]
         removed = 0
-        if self.self_filter_enabled:
-            filt = self.filter_cloud(points)
-            points = filt.apply(points)
-            removed = filt.removed
-        t1 = time.perf_counter()
-        result = perceive(points, self.T_base_camera, self.database, self.config, rng=self.rng)
-        return SimPerceptionFrame(result, n_in, removed, 0.0, t1 - t0)
+        filter_s = 0.0
+
+        def keep(candidates: FloatArray) -> NDArray[np.bool_]:
+            # the self-filter tests only the points above the table (perceive's hook)
+            nonlocal removed, filter_s
+            t = time.perf_counter()
+            filt = self.filter_cloud(candidates)
+            removed, filter_s = filt.removed, time.perf_counter() - t
+            return filt.keep
+
+        result = perceive(
+            points,
+            self.T_base_camera,
+            self.database,
+            self.config,
+            rng=self.rng,
+            keep=keep if self.self_filter_enabled else None,
+        )
+        return SimPerceptionFrame(result, n_in, removed, 0.0, filter_s)
 
     def find_objects(self, state: RobotState | None = None) -> tuple[RecognisedObject, ...]:
         """Render a frame now and return the recognised objects in the base frame.
