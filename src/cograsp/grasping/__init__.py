@@ -1,1 +1,30 @@
-"""cograsp.grasping"""
+"""cograsp.grasping: what to grasp and how (thesis 2.2.2, 2.3): the object catalog, the grasp
+database, and the IR-based grasp assistance (eq. 2.20-2.43)."""
+
+from cograsp.grasping.catalog import CATALOG, ObjectSpec, Part, get_object, object_names
+from cograsp.grasping.grasp_db import GRASP_CLASSES, GraspPlan, plan_grasp
+from cograsp.grasping.ir_assist import (
+    AssistEvent,
+    AssistOutput,
+    AssistPhase,
+    IRAssist,
+    IRAssistConfig,
+    blend_weights,
+)
+
+__all__ = [
+    "CATALOG",
+    "GRASP_CLASSES",
+    "AssistEvent",
+    "AssistOutput",
+    "AssistPhase",
+    "GraspPlan",
+    "IRAssist",
+    "IRAssistConfig",
+    "ObjectSpec",
+    "Part",
+    "blend_weights",
+    "get_object",
+    "object_names",
+    "plan_grasp",
+]
