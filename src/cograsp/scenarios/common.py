@@ -16,12 +16,14 @@ from cograsp.robot import kinematics as kin
 from cograsp.robot.ik import WholeBodyIKSolution, solve_arm, solve_with_torso
 from cograsp.sim.grasp_check import GraspMonitor
 from cograsp.sim.robot import SimRobot
+from cograsp.sim.world import ObjectPlacement
 from cograsp.stations.messages import OperatorCommand
 from cograsp.stations.operator_station import OperatorStation
 from cograsp.stations.robot_station import RobotStation
 
 __all__ = [
     "OperatorCycle",
+    "jittered_placement",
     "hold_wrist",
     "TrialResult",
     "TrajectoryLog",
@@ -185,3 +187,23 @@ class OperatorCycle:
             self._steps += 1
             if self.monitor is not None and self._steps % 10 == 0:
                 self.monitor.observe()
+
+
+PLACEMENT_JITTER_M = 0.02  # object placed within +-2 cm of its nominal spot, per trial
+PLACEMENT_YAW_JITTER_RAD = 0.3  # and turned within +-0.3 rad
+
+
+def jittered_placement(
+    object_name: str,
+    rng: np.random.Generator,
+    nominal: tuple[float, float],
+    x: float | None = None,
+    y: float | None = None,
+) -> ObjectPlacement:
+    """An operator trial's object: at (x, y) or the nominal spot, jittered by the trial's rng
+    (position first, then yaw, so a seed gives the same placement in every scenario)."""
+    x0 = nominal[0] if x is None else x
+    y0 = nominal[1] if y is None else y
+    jitter = rng.uniform(-PLACEMENT_JITTER_M, PLACEMENT_JITTER_M, 2)
+    yaw = float(rng.uniform(-PLACEMENT_YAW_JITTER_RAD, PLACEMENT_YAW_JITTER_RAD))
+    return ObjectPlacement(object_name, x0 + jitter[0], y0 + jitter[1], yaw)

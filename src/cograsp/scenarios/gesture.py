@@ -46,6 +46,7 @@ from cograsp.scenarios.common import (
     TrajectoryLog,
     TrialResult,
     hold_wrist,
+    jittered_placement,
     shoulder_position,
 )
 from cograsp.scenarios.teleop import TELEOP_PLACEMENT
@@ -173,11 +174,7 @@ def run_gesture(
     """
     wall = time.perf_counter()
     rng = np.random.default_rng(seed)
-    x0 = GESTURE_PLACEMENT[0] if x is None else x
-    y0 = GESTURE_PLACEMENT[1] if y is None else y
-    jitter = rng.uniform(-0.02, 0.02, 2)
-    yaw = float(rng.uniform(-0.3, 0.3))
-    place = ObjectPlacement(object_name, x0 + jitter[0], y0 + jitter[1], yaw)
+    place = jittered_placement(object_name, rng, GESTURE_PLACEMENT, x, y)
     world = World(WorldConfig(objects=(place, *others)))
     calib = calibration or session_calibration()
     log = TrajectoryLog()

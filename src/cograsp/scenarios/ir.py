@@ -70,6 +70,7 @@ from cograsp.scenarios.common import (
     TrajectoryLog,
     TrialResult,
     hold_wrist,
+    jittered_placement,
     solve_tool_pose,
 )
 from cograsp.sim.grasp_check import GraspMonitor, close_and_lift
@@ -521,11 +522,7 @@ def run_ir_session(
     """
     wall = time.perf_counter()
     rng = np.random.default_rng(seed)
-    x0 = IR_PLACEMENT[0] if x is None else x
-    y0 = IR_PLACEMENT[1] if y is None else y
-    jitter = rng.uniform(-0.02, 0.02, 2)
-    yaw = float(rng.uniform(-0.3, 0.3))
-    place = ObjectPlacement(object_name, x0 + jitter[0], y0 + jitter[1], yaw)
+    place = jittered_placement(object_name, rng, IR_PLACEMENT, x, y)
     world = World(WorldConfig(objects=(place,)))
     robot = SimRobot(world)
     robot.command_hand("right", HandCommand.PRESHAPE)

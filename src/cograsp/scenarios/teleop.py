@@ -64,11 +64,12 @@ from cograsp.scenarios.common import (
     TrajectoryLog,
     TrialResult,
     hold_wrist,
+    jittered_placement,
     shoulder_position,
 )
 from cograsp.sim.grasp_check import GraspMonitor, close_and_lift
 from cograsp.sim.robot import SimRobot
-from cograsp.sim.world import TABLE_TOP_Z, ObjectPlacement, World, WorldConfig
+from cograsp.sim.world import TABLE_TOP_Z, World, WorldConfig
 from cograsp.stations.operator_station import OperatorStation
 from cograsp.stations.robot_station import (
     TELEOP_WRIST_DEG,
@@ -223,11 +224,8 @@ def run_teleop(
     """
     wall = time.perf_counter()
     rng = np.random.default_rng(seed)
-    x0 = TELEOP_PLACEMENT[0] if x is None else x
-    y0 = TELEOP_PLACEMENT[1] if y is None else y
-    jitter = rng.uniform(-0.02, 0.02, 2)
-    yaw = float(rng.uniform(-0.3, 0.3))
-    place = ObjectPlacement(object_name, x0 + jitter[0], y0 + jitter[1], yaw)
+    place = jittered_placement(object_name, rng, TELEOP_PLACEMENT, x, y)
+    yaw = place.yaw
     world = World(WorldConfig(objects=(place,)))
     robot = SimRobot(world)
     robot.command_hand("right", HandCommand.PRESHAPE)
