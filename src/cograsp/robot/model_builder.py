@@ -84,10 +84,15 @@ IR_TO_HOLLOW = 0.045
 """Sensor to the hollow of the palm along the viewing axis [m]: thesis 3.4.3, "3 - 4.5cm". The
 sensors sit on a bracket behind the palm plane, so that at the pre-grasp reading r2 ~ d = 4.5 cm
 (eq. 2.25) the object's face is at the palm hollow; their rays ignore the robot's own geoms."""
-IR3_ALONG = 0.064
-"""Sensor 3 along the hand [m]: at the pre-grasp it lies on the object's far edge (Fig. 2.23);
-the hand holds an object between the opposed thumb (z = -0.02) and the curled fingers, so for
-the thesis' 66 mm soda can the far edge is at z = 0.064."""
+IR3_ALONG = 0.084
+"""Sensor 3 along the hand [m]: at the pre-grasp it lies on the object's far edge (Fig. 2.23),
+and the object must be "wrapped in the curve of the palm" (2.3.1): the far edge 2.7 cm past
+the finger bases (z = 0.057), under the proximal phalanges, so that the curling fingers take
+the far side while the opposed thumb (z = -0.02) takes the near one. Measured (autonomous
+side grasps of can, bottle, 6 cm box and Table 3.5 box at 4 yaws, 16 trials): far edge at
+z = 0.064 (the finger bases + 7 mm) 2/16, the fingers closing on air past the far edge and
+the object held by palm and thumb alone; 0.074: 6/16; 0.084: 9/16; 0.094: 4/16 (the fingers
+then push the object out of the palm as they curl)."""
 PALM_HOLLOW_Y = PALM_HALF[1] + 0.01  # the palm hollow, 1 cm in front of the palm surface
 IR2_POS = (0.0, PALM_HOLLOW_Y - IR_TO_HOLLOW, IR3_ALONG - IR_SPACING)
 

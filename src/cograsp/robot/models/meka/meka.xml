@@ -79,9 +79,9 @@
                               <geom name="right_hand_palm" class="hand_col" type="box" size="0.042 0.015 0.0505" pos="0 0 0.0065"/>
                               <site name="right_hand_hollow" pos="0 0.025 0.0065" size="0.004"/>
                               <camera name="right_hand_camera" pos="-0.05 0.02 -0.03" xyaxes="1 0 0 0 -1 0" fovy="60.0"/>
-                              <site name="right_ir1" pos="-0.045 -0.02 0.019" xyaxes="1 0 0 0 0 -1" size="0.006 0.004" type="cylinder" rgba="0.1 0.1 0.1 1"/>
-                              <site name="right_ir2" pos="0 -0.02 0.019" xyaxes="1 0 0 0 0 -1" size="0.006 0.004" type="cylinder" rgba="0.1 0.1 0.1 1"/>
-                              <site name="right_ir3" pos="0 -0.02 0.064" xyaxes="1 0 0 0 0 -1" size="0.006 0.004" type="cylinder" rgba="0.1 0.1 0.1 1"/>
+                              <site name="right_ir1" pos="-0.045 -0.02 0.039" xyaxes="1 0 0 0 0 -1" size="0.006 0.004" type="cylinder" rgba="0.1 0.1 0.1 1"/>
+                              <site name="right_ir2" pos="0 -0.02 0.039" xyaxes="1 0 0 0 0 -1" size="0.006 0.004" type="cylinder" rgba="0.1 0.1 0.1 1"/>
+                              <site name="right_ir3" pos="0 -0.02 0.084" xyaxes="1 0 0 0 0 -1" size="0.006 0.004" type="cylinder" rgba="0.1 0.1 0.1 1"/>
                               <body name="right_hand_index_0" pos="-0.028 0 0.05686">
                                 <joint name="right_hand_index_base" class="finger" range="-0.122173 0.645772"/>
                                 <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.035" mass="0.025"/>
