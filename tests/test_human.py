@@ -92,3 +92,29 @@ def test_skeleton_in_tracker_frame_with_noise() -> None:
     assert 0.003 < np.median(jitter) < 0.03
     forward_chest = R_CHEST_TRACKER.T @ np.array([1.0, 0.0, 0.0])
     assert forward_chest[2] < 0  # the operator's forward is toward the camera
+
+
+def test_seeing_the_hand_on_the_table_reveals_depth_and_halts() -> None:
+    """A delayed sight of the hand pressing on the table shrinks the depth bias and stops."""
+    from cograsp.operator.human import OperatorObservation
+
+    op = SimulatedOperator("default", np.random.default_rng(3))
+    op.depth_bias_m = 0.05
+    T_cam = np.eye(4)
+    T_cam[:3, 3] = (0.0, 0.0, 1.5)
+    p = np.asarray(DEFAULT_GOAL_WORLD, dtype=float) + 0.1
+    dt = 1.0 / FRAME_RATE_HZ
+    t = 0.0
+    for _ in range(30):  # reach under way, no contact
+        op.step(t, OperatorObservation(p, T_cam))
+        t += dt
+    assert op.depth_bias_m == 0.05 and op.table_contacts == 0
+    t_contact = t
+    for _ in range(5):  # 0.167 s: past the 0.1 s video delay, before the next decision
+        op.step(t, OperatorObservation(p, T_cam, hand_on_table=True))
+        t += dt
+    assert op.table_contacts == 1
+    assert abs(op.depth_bias_m - 0.05 * (1 - op.subject.contact_depth_correction)) < 1e-12
+    q = op.q_arm(t)
+    assert np.allclose(op.q_arm(t + 1.0), q)  # halted: no sub-movement left
+    assert t_contact + op.subject.video_delay_s <= t

@@ -22,7 +22,12 @@ Not a script that moves the hand to the goal. The model (parameters in
    makes a corrective sub-movement of ``correction_gain`` times the perceived error (Meyer et
    al. 1988; Elliott et al. 2001), until the perceived error is below the closing threshold
    (then they close the hand) or they run out of corrections or patience.
-5. **Tremor** 8-12 Hz of ``tremor_m`` on the hand and **tracker noise** (Kinect v1 skeleton
+6. **Contact.** A robot hand pressing on the table is unmistakable even in a 2D view (it
+   stops, and the table occludes it). On seeing it (with the video delay) the operator halts
+   the current movement and the depth misjudgement shrinks by ``contact_depth_correction``:
+   the contact has shown where the hand is along the ray. The observation carries the cue
+   (:attr:`OperatorObservation.hand_on_table`).
+7. **Tremor** 8-12 Hz of ``tremor_m`` on the hand and **tracker noise** (Kinect v1 skeleton
    jitter about 1 cm) with occasional **tracking loss** (arm joints confidence 0).
 
 Frames: the goal and the observation are in the robot's ``world`` frame; skeleton positions in
@@ -51,6 +56,7 @@ from cograsp.robot.kinematics import fk_chest, fk_tool_world
 from cograsp.robot.limits import CommandLimiter, JointLimits, arm_limits
 
 __all__ = [
+    "CONTACT_SEEN_N",
     "DEFAULT_GOAL_WORLD",
     "DEFAULT_HEAD_CAMERA_WORLD",
     "FRAME_RATE_HZ",
@@ -130,6 +136,12 @@ def _min_jerk(tau: FloatArray | float) -> FloatArray:
     return tau**3 * (10.0 - 15.0 * tau + 6.0 * tau * tau)
 
 
+CONTACT_SEEN_N = 5.0
+"""Robot-table contact force [N] above which the operator sees the hand press on the table
+(design choice: about half the hand's weight, 0.84 kg, resting on the table; a graze goes
+unseen)."""
+
+
 @dataclass(frozen=True)
 class OperatorObservation:
     """What the operator sees at one instant: the robot tool point p_world_tool (3,) [m] and
@@ -138,6 +150,8 @@ class OperatorObservation:
 
     p_world_tool: FloatArray
     T_world_camera: FloatArray
+    hand_on_table: bool = False
+    """The robot hand is visibly pressing on the table (see :data:`CONTACT_SEEN_N`)."""
 
 
 @dataclass(frozen=True)
@@ -177,11 +191,14 @@ class SimulatedOperator:
         self._q0 = np.asarray(q_arm, dtype=float).copy()
         self._moves: list[_SubMovement] = []
         self._history: list[tuple[float, FloatArray, FloatArray]] = []
+        self._touching: list[tuple[float, bool]] = []
+        self.table_contacts = 0
         self.closed = False
         self.closed_at_s: float | None = None
         self.n_corrections = 0
         self._t_start = t
         self.depth_bias_m = float(self.rng.normal(0.0, s.depth_bias_sigma_m))
+        self._was_touching = False
         self._tremor_f = self.rng.uniform(*s.tremor_hz)
         self._tremor_phase = self.rng.uniform(0.0, 2.0 * np.pi, 3)
         self._noise = np.zeros((N_JOINTS, 3))
@@ -240,6 +257,28 @@ class SimulatedOperator:
         n -= (n @ ray) * ray
         depth = s.depth_gain * e_par + self.depth_bias_m + self.rng.normal(0.0, s.depth_noise_m)
         return e_perp + n + depth * ray
+
+    def _contact_cue(self, t: float) -> None:
+        """Seeing the robot hand press on the table reveals its depth (module docstring, 6).
+
+        On the first (delayed) sight of a contact the per-trial depth bias shrinks by the
+        subject's ``contact_depth_correction`` and the current sub-movements stop (the person
+        halts a hand that has hit something, then looks again after the feedback delay).
+        """
+        t_seen = t - self.subject.video_delay_s
+        touching = False
+        for ts, on in self._touching:
+            if ts <= t_seen + 1e-9:
+                touching = on
+            else:
+                break
+        if touching and not self._was_touching:
+            self.table_contacts += 1
+            self.depth_bias_m *= 1.0 - self.subject.contact_depth_correction
+            q_now = self.q_arm(t)
+            self._q0, self._moves = q_now, []
+            self._next_decision = t + self.subject.feedback_delay_s
+        self._was_touching = touching
 
     def _perceived_speed(self, t: float) -> float:
         t_seen = t - self.subject.video_delay_s
@@ -354,9 +393,13 @@ class SimulatedOperator:
         if observation is not None:
             self._history.append((t, np.asarray(observation.p_world_tool, float).copy(),
                                   np.asarray(observation.T_world_camera, float)[:3, 3].copy()))
+            self._touching.append((t, bool(observation.hand_on_table)))
             t_keep = t - s.video_delay_s - 1.0
             while len(self._history) > 2 and self._history[1][0] < t_keep:
                 self._history.pop(0)
+            while len(self._touching) > 2 and self._touching[1][0] < t_keep:
+                self._touching.pop(0)
+        self._contact_cue(t)
         self._decide(t)
         p = self._body @ self._R_tc.T + self._p_chest
         p[[Joint.RIGHT_SHOULDER, Joint.RIGHT_ELBOW, Joint.RIGHT_HAND]] = self.true_arm_tracker(t)

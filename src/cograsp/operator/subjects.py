@@ -69,6 +69,8 @@ class Subject:
     depth_noise_m (per-look noise along the ray).
     Skill: closing_threshold_m (closes when the perceived error is below), max_corrections,
     patience_s (closes anyway after this long).
+    Contact: contact_depth_correction (fraction of the depth bias removed when the operator
+    sees the robot hand press on the table).
     Tracker: tracker_noise_m (per axis, per joint), tracker_noise_rho (frame-to-frame
     correlation at 30 Hz), tracking_loss_rate_hz, tracking_loss_s (min, max duration).
     """
@@ -95,6 +97,7 @@ class Subject:
     tracker_noise_rho: float = 0.5
     tracking_loss_rate_hz: float = 0.02
     tracking_loss_s: tuple[float, float] = (0.2, 0.8)
+    contact_depth_correction: float = 0.8
 
     def __post_init__(self) -> None:
         positive = ("stature_m", "reaction_time_s", "feedback_delay_s", "peak_joint_speed_rad_s",
@@ -106,6 +109,9 @@ class Subject:
         for f in ("primary_gain", "correction_gain", "depth_gain"):
             if not 0.0 < getattr(self, f) <= 1.5:
                 raise ConfigError(f"subject {self.name!r}: {f} must be in (0, 1.5]")
+        if not 0.0 <= self.contact_depth_correction <= 1.0:
+            raise ConfigError(f"subject {self.name!r}: contact_depth_correction must be in "
+                              "[0, 1]")
         if not 0.0 <= self.tracker_noise_rho < 1.0:
             raise ConfigError(f"subject {self.name!r}: tracker_noise_rho must be in [0, 1)")
 
@@ -155,6 +161,11 @@ class Subject:
 #   al. 2012, EMBC; Clark et al. 2012, Gait & Posture 36); rho 0.5 (design choice: the
 #   tracker's own smoothing correlates consecutive frames).
 # - tracking_loss_rate_hz 0.02, 0.2-0.8 s: occasional NITE losses (design choice).
+# - contact_depth_correction 0.8: contact between the hand and a surface is a strong depth
+#   cue in a monocular view (occlusion and the arrested motion; Cutting & Vishton 1995 rank
+#   occlusion the most effective depth cue at every distance); the operator keeps a fifth of
+#   the misjudgement (design choice: the cue shows the height of the hand, less of its
+#   position along the table).
 # Calibrated (full teleoperation only, see the module docstring): closing_threshold_m,
 # correction_gain, depth_bias_sigma_m, max_corrections.
 SUBJECTS: dict[str, Subject] = {

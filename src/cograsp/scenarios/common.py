@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cograsp.operator.hand_state import HandState
-from cograsp.operator.human import FRAME_RATE_HZ, OperatorObservation
+from cograsp.operator.human import CONTACT_SEEN_N, FRAME_RATE_HZ, OperatorObservation
 from cograsp.operator.recording import RecordingWriter
 from cograsp.operator.skeleton import SkeletonFrame
 from cograsp.robot import kinematics as kin
@@ -153,7 +153,8 @@ class OperatorCycle:
         T_cam = np.eye(4)
         T_cam[:3, 3] = d.cam_xpos[self._cam]
         T_cam[:3, :3] = d.cam_xmat[self._cam].reshape(3, 3)
-        return OperatorObservation(self.world.tool_pose(side)[:3, 3], T_cam)
+        on_table = self.world.robot_table_force() > CONTACT_SEEN_N
+        return OperatorObservation(self.world.tool_pose(side)[:3, 3], T_cam, on_table)
 
     def send(
         self,

@@ -15,9 +15,16 @@ The control loop of Fig. 2.24, one robot-station cycle (30 Hz) at a time:
        xi(t_i) = lambda_IR dxi_IR + lambda_tel dxi_tel(t_i) + xi(t_{i-1})
        r = lambda_tel / lambda_IR
 
-   The desired tool pose xi (arm base frame) goes through the arm IK: damped least squares on
-   the DH Jacobian (:func:`cograsp.robot.cartesian.move_tool`) from the previous goal, the
-   increments being small; all seven joints may move now.
+   The desired tool pose xi (arm base frame) goes through the arm IK of the known-object
+   grasps (:func:`cograsp.robot.ik.solve_arm`: analytic, J2 free, the solution closest to
+   the previous goal within the limit profile); all seven joints may move now. Where no exact
+   solution exists, damped least squares on the DH Jacobian
+   (:func:`cograsp.robot.cartesian.move_tool`) takes the closest reachable step. (DLS alone
+   drifts through the arm's redundancy as increments accumulate: in the orientation test the
+   elbow ended straight against its limit and J6 on its stop.) Orientation increments turn
+   the hand about sensor 2's optical origin (``rotation_centre_tool``), the point whose
+   reading the roll and yaw compare the others with: turning about the tool origin, 4 cm
+   behind it, also moved sensor 2 toward the face and the readings with it.
 3. **Closing**: the assistance's latched close request (auto-close: r2 < 5 cm, r1 and r3 >
    10 cm; or the operator's raised left hand, the manual override, thesis 3.4.2) becomes
    :attr:`ArbiterOutput.close_request`; the station then closes the hand.
@@ -42,7 +49,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from cograsp.errors import ConfigError
+from cograsp.errors import ConfigError, IKInfeasible
 from cograsp.grasping.ir_assist import (
     AssistEvent,
     AssistOutput,
@@ -51,9 +58,10 @@ from cograsp.grasping.ir_assist import (
     IRAssistConfig,
 )
 from cograsp.robot.cartesian import move_tool
-from cograsp.robot.ik import pose_error
+from cograsp.robot.ik import pose_error, solve_arm
 from cograsp.robot.kinematics import fk_arm, fk_chest
 from cograsp.robot.limits import JointLimits, arm_limits
+from cograsp.robot.model_builder import IR2_POS
 from cograsp.stations.messages import OperatorCommand
 from cograsp.stations.robot_station import ArbiterOutput, RobotStation, register_arbiter
 
@@ -144,6 +152,8 @@ class IRArbiter:
         level_on_engage: on engagement, hold the tool at the side orientation nearest the
             teleoperated one (see :func:`level_side_orientation`) rather than at whatever
             tilt the operator's arm posture gave it.
+        rotation_centre_tool: (3,) point [m, tool frame] the roll/yaw increments turn the
+            hand about (default: sensor 2's optical origin on the right hand).
     """
 
     sensors: ProximitySensors | None = None
@@ -153,6 +163,7 @@ class IRArbiter:
     on_event: Callable[[float, str], None] | None = None
     ik_iterations: int = IK_ITERATIONS
     level_on_engage: bool = True
+    rotation_centre_tool: tuple[float, float, float] = IR2_POS
 
     def __post_init__(self) -> None:
         if self.sensors is None:
@@ -234,12 +245,18 @@ class IRArbiter:
         self._T_des[:3, 3] += R @ np.asarray(out.delta_p_tool)
         rv = out.rotvec_delta_tool
         if rv[0] != 0.0 or rv[1] != 0.0 or rv[2] != 0.0:
-            self._T_des[:3, :3] = R @ Rotation.from_rotvec(rv).as_matrix()
+            # Turn about the rotation centre c: p' = p + R c - R' c.
+            c = np.asarray(self.rotation_centre_tool, dtype=float)
+            R_new = R @ Rotation.from_rotvec(rv).as_matrix()
+            self._T_des[:3, 3] += (R - R_new) @ c
+            self._T_des[:3, :3] = R_new
         assert self._q_goal is not None
-        self._q_goal = move_tool(
-            self._q_goal, self._T_des, self._limits, station.config.side,
-            iterations=self.ik_iterations,
-        )
+        side = station.config.side
+        try:
+            self._q_goal = solve_arm(self._T_des, self._q_goal, self._limits, side).q
+        except IKInfeasible:
+            self._q_goal = move_tool(self._q_goal, self._T_des, self._limits, side,
+                                     iterations=self.ik_iterations)
         # Anti-windup: where the arm cannot follow (reach, joint limits), xi restarts from
         # what the IK reached instead of running away from it.
         T_reached = fk_arm(self._q_goal, station.config.side)
