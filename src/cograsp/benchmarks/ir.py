@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 import numpy as np
@@ -54,7 +55,7 @@ def ir_assist_tick_us(quick: bool) -> dict[str, Any]:
 
 
 def _arbiter_cycle(quick: bool) -> dict[str, Any]:
-    """Median [us] of one ir_assist arbiter step, engaged (rays + assistance + FK + DLS IK)."""
+    """Median [us] of one ir_assist arbiter step, engaged (rays + assistance + FK + arm IK)."""
     from cograsp.robot.interface import HandCommand
     from cograsp.scenarios.ir import IR_PLACEMENT, _place_robot, ir_start_pose
     from cograsp.sim.proximity import SimProximitySensors
@@ -72,15 +73,22 @@ def _arbiter_cycle(quick: bool) -> dict[str, Any]:
     station = RobotStation(robot, RobotStationConfig(
         arbiter="ir_assist", arbiter_args={"sensors": sensors, "autonomous": True}))
     arb = station.arbiter
-    state = {"k": 0}
-
-    def one() -> None:
-        k = state["k"]
-        state["k"] = k + 1
-        t = k / 30.0
-        arb.step(station, OperatorCommand(t, k), t)
-
-    n = 100 if quick else 1000
-    t_med, _ = median_time(one, n)
-    return {"name": "full ir_assist arbiter step (3 rays, assistance, FK, DLS IK 8 iterations)",
-            "value": 1e6 * t_med, "unit": "us", "repeats": n}
+    # The world runs between the cycles (untimed), as in a trial: the hand follows the goals,
+    # so the IK meets the targets a trial meets (a frozen world lets the goal run off).
+    n = 60 if quick else 240
+    times = []
+    steps_per_cycle = round(1.0 / 30.0 / world.model.opt.timestep)
+    for k in range(n):
+        t = world.time
+        t0 = time.perf_counter()
+        out = arb.step(station, OperatorCommand(t, k), t)
+        times.append(time.perf_counter() - t0)
+        if out.q_arm is not None:
+            robot.set_arm_target("right", out.q_arm)
+        for _ in range(steps_per_cycle):
+            robot.tick()
+            world.step(1)
+    return {"name": "full ir_assist arbiter step (3 rays, assistance, FK, analytic arm IK), "
+            "world stepped between cycles",
+            "value": 1e6 * float(np.median(times)), "p90_us": 1e6 * float(np.percentile(times, 90)),
+            "unit": "us", "repeats": n}
