@@ -31,3 +31,26 @@ def test_experiment_runs_one_quick_trial(exp_id: str, tmp_path: Path) -> None:
     assert shared, f"{exp_id}: measured shares no key with thesis"
     exp.figure(doc, tmp_path / f"{exp_id}.png")
     assert (tmp_path / f"{exp_id}.png").stat().st_size > 5_000
+
+
+def test_repeats_keeps_a_subset_with_the_same_seeds() -> None:
+    """--repeats N keeps repeats 0..N-1 of every condition, each with its full-run seed."""
+    exp = next(e for e in all_experiments() if e.id == "table-3.4")
+    full = trial_specs(exp, quick=False, seed=7)
+    part = trial_specs(exp, quick=False, seed=7, repeats=2)
+    assert 0 < len(part) < len(full)
+    assert all(sp.params["k"] < 2 for sp in part)
+    by_index = {sp.index: sp for sp in full}
+    assert all(by_index[sp.index].seed == sp.seed and by_index[sp.index].params == sp.params
+               for sp in part)
+    cells = {(sp.params["subject"], sp.params["r"], sp.params["kind"]) for sp in full}
+    assert cells == {(sp.params["subject"], sp.params["r"], sp.params["kind"]) for sp in part}
+
+
+def test_repeats_must_be_positive() -> None:
+    """repeats < 1 is a clear ConfigError."""
+    from cograsp.errors import ConfigError
+
+    exp = next(e for e in all_experiments() if e.id == "table-3.5")
+    with pytest.raises(ConfigError, match="repeats"):
+        trial_specs(exp, quick=True, seed=0, repeats=0)

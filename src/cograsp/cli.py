@@ -56,7 +56,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         get_experiment(exp_id)  # fail early on a typo, listing the valid ids
     out = Path(args.out)
     for exp_id in ids:
-        doc = run_experiment(exp_id, out, quick=args.quick, workers=args.workers, seed=args.seed)
+        doc = run_experiment(exp_id, out, quick=args.quick, workers=args.workers, seed=args.seed,
+                             repeats=args.repeats)
         console.print(
             f"[bold]{exp_id}[/bold]: {len(doc['trials'])} trials in {doc['wall_s']:.1f} s"
         )
@@ -112,6 +113,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--quick", action="store_true", help="few trials: a smoke run")
     r.add_argument("--workers", type=int, default=1, help="worker processes")
     r.add_argument("--seed", type=int, default=0)
+    r.add_argument("--repeats", type=int, default=None, metavar="N",
+                   help="at most N repeats per condition (a subset of the full run, same seeds)")
     r.set_defaults(func=_cmd_reproduce)
 
     b = sub.add_parser("bench", help="run benchmarks and write JSON")

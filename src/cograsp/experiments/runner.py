@@ -23,13 +23,32 @@ from cograsp.experiments.registry import Experiment, TrialSpec, get_experiment
 __all__ = ["run_experiment", "trial_specs"]
 
 
-def trial_specs(exp: Experiment, quick: bool, seed: int) -> list[TrialSpec]:
-    """The experiment's trials with their seeds."""
+REPEAT_KEYS = ("k", "repeat")
+"""Plan keys that number the repeats of one condition (see :func:`trial_specs`)."""
+
+
+def trial_specs(exp: Experiment, quick: bool, seed: int,
+                repeats: int | None = None) -> list[TrialSpec]:
+    """The experiment's trials with their seeds.
+
+    repeats: keep only the first ``repeats`` repeats of each condition (trials whose ``k`` or
+    ``repeat`` parameter is below it; trials without one are kept). The kept trials have
+    exactly the seeds they have in the whole run, so a shortened run is a subset of it.
+    """
+    if repeats is not None and repeats < 1:
+        raise ConfigError(f"repeats must be >= 1, got {repeats}")
     params = list(exp.plan(quick))
     seeds = np.random.SeedSequence(seed).generate_state(len(params), dtype=np.uint32)
-    return [
+    specs = [
         TrialSpec(i, dict(p), int(s)) for i, (p, s) in enumerate(zip(params, seeds, strict=True))
     ]
+    if repeats is None:
+        return specs
+
+    def repeat_of(p: dict[str, Any]) -> int:
+        return next((int(p[k]) for k in REPEAT_KEYS if k in p), 0)
+
+    return [sp for sp in specs if repeat_of(sp.params) < repeats]
 
 
 def _run_one(exp_id: str, spec: TrialSpec) -> tuple[int, dict[str, Any]]:
@@ -61,12 +80,16 @@ def run_experiment(
     workers: int = 1,
     seed: int = 0,
     progress: bool = True,
+    repeats: int | None = None,
 ) -> dict[str, Any]:
-    """Run one experiment; write ``<id>.json`` and ``<id>.png`` into out_dir; return the JSON."""
+    """Run one experiment; write ``<id>.json`` and ``<id>.png`` into out_dir; return the JSON.
+
+    repeats: at most this many repeats per condition (see :func:`trial_specs`)."""
     if workers < 1:
         raise ConfigError(f"workers must be >= 1, got {workers}")
     exp = get_experiment(exp_id)
-    specs = trial_specs(exp, quick, seed)
+    specs = trial_specs(exp, quick, seed, repeats)
+    slot = {sp.index: n for n, sp in enumerate(specs)}
     results: list[dict[str, Any] | None] = [None] * len(specs)
     t0 = time.perf_counter()
     bar = _progress(progress)
@@ -75,7 +98,7 @@ def run_experiment(
         if workers == 1:
             for spec in specs:
                 i, out = _run_one(exp.id, spec)
-                results[i] = out
+                results[slot[i]] = out
                 bar.advance(task)
         else:
             ctx = mp.get_context("spawn")  # no GL or MuJoCo state shared with the parent
@@ -83,7 +106,7 @@ def run_experiment(
                 futures = [pool.submit(_run_one, exp.id, s) for s in specs]
                 for fut in as_completed(futures):
                     i, out = fut.result()
-                    results[i] = out
+                    results[slot[i]] = out
                     bar.advance(task)
     trials = [r for r in results if r is not None]
     measured = exp.summarise(trials)
@@ -97,6 +120,7 @@ def run_experiment(
             "trials": trials,
             "seed": seed,
             "quick": quick,
+            "repeats": repeats,
             "wall_s": time.perf_counter() - t0,
         }
     )
