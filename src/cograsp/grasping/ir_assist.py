@@ -227,18 +227,12 @@ class IRAssistConfig:
     close_needs_edges: bool = True
     """Read the rule's "sensors 1 and 3 larger than 10 cm" as the thesis explains it (2.3.2:
     "when sensor 1 and sensor 3 are out of the edge of the object ... the robot can close
-    hand directly"): sensors 1 and 3 must each have seen the object within the last
-    ``edge_memory_s``, i.e. be just past the edge they found (at the pre-grasp they flicker
-    on and off it). Without it a hand that arrives with sensor 1 already beyond the top edge
-    closes at once with sensor 2 just under that edge (the x loop reaches r2 < 5 cm within
-    ~0.5 s, the slow edge search needs seconds): the fingers then close on the rim; and a
-    hand whose sensor 3 glimpsed the far edge while passing it closes with the object in
-    front of the palm, out of the fingers' reach. False: the literal rule (slim objects that
-    only one sensor can see, thesis 3.4.4, need it)."""
-    edge_memory_s: float = 0.5
-    """How recently [s] sensors 1 and 3 must have seen the object for ``close_needs_edges``
-    (~13 sensor cycles of 38.3 ms; at the pre-grasp the edge sensors see the object about
-    half of the time)."""
+    hand directly"): sensors 1 and 3 must each have seen the object during this detection
+    episode, i.e. have found the edge they are past. Without it a hand that arrives with
+    sensor 1 already beyond the top edge closes at once with sensor 2 just under that edge
+    (the x loop reaches r2 < 5 cm within ~0.5 s, the slow edge search needs seconds): the
+    fingers then close on the rim. False: the literal rule (slim objects that only one
+    sensor can see, thesis 3.4.4, need it)."""
     lost_hold_s: float = 0.5
     """Seeing nothing this long [s] ends a detection episode (so one beep per approach)."""
 
@@ -271,7 +265,7 @@ class IRAssistConfig:
                 raise bad(f"{name} must be a positive number, got {v}")
         if not (self.orient_enter_m > self.orient_exit_m):
             raise bad("orient_enter_m must exceed orient_exit_m (hysteresis)")
-        for name in ("orient_timeout_s", "auto_close_hold_s", "lost_hold_s", "edge_memory_s"):
+        for name in ("orient_timeout_s", "auto_close_hold_s", "lost_hold_s"):
             if not getattr(self, name) >= 0.0:
                 raise bad(f"{name} must be >= 0, got {getattr(self, name)}")
         if not (self.ratio >= 0.0):  # also rejects NaN; inf is allowed
@@ -370,8 +364,8 @@ class IRAssist:
         self.close_request = False
         self._episode = False  # an object has been seen and not lost since
         self._none_time = 0.0
-        self._since1 = math.inf  # time [s] since sensor 1 last saw the object
-        self._since3 = math.inf
+        self._seen1 = False  # sensor 1 has seen the object in this episode
+        self._seen3 = False
 
     def update(
         self,
@@ -420,6 +414,7 @@ class IRAssist:
             self._none_time += dt
             if self._episode and self._none_time >= c.lost_hold_s - 1e-9:
                 self._episode = False
+                self._seen1 = self._seen3 = False
                 self._orient_done = False
                 self._orient_time = 0.0
                 events.append(AssistEvent.OBJECT_LOST)
@@ -428,10 +423,9 @@ class IRAssist:
         if left_hand_raised and not self.close_request:
             self.close_request = True
             events.append(AssistEvent.MANUAL_CLOSE)
-        self._since1 = 0.0 if d1 else self._since1 + dt
-        self._since3 = 0.0 if d3 else self._since3 + dt
-        memory = c.edge_memory_s + 1e-9
-        edges = not c.close_needs_edges or (self._since1 <= memory and self._since3 <= memory)
+        self._seen1 = self._seen1 or d1
+        self._seen3 = self._seen3 or d3
+        edges = not c.close_needs_edges or (self._seen1 and self._seen3)
         if c.auto_close and edges and r2 < c.close_r2_below_m and r1 > c.close_r13_above_m and (
             r3 > c.close_r13_above_m
         ):
