@@ -148,3 +148,37 @@ def test_palm_down_is_not_levelled() -> None:
 
     R_top = np.column_stack([(0.0, -1.0, 0.0), (0.0, 0.0, -1.0), (1.0, 0.0, 0.0)])
     np.testing.assert_allclose(level_side_orientation(R_top), R_top)
+
+
+def test_level_side_orientation_squares_the_heading_when_asked() -> None:
+    """With a heading the palm normal points along it: a 10 deg yawed side pose is squared."""
+    from scipy.spatial.transform import Rotation
+
+    from cograsp.stations.ir_arbiter import level_side_orientation
+
+    R_side = np.column_stack([(0.0, 0.0, -1.0), (0.0, 1.0, 0.0), (1.0, 0.0, 0.0)])
+    R = Rotation.from_rotvec([0.0, 0.0, np.deg2rad(10.0)]).as_matrix() @ R_side
+    L = level_side_orientation(R, np.array([0.0, 1.0, 0.0]))
+    np.testing.assert_allclose(L, R_side, atol=1e-12)
+    assert abs(level_side_orientation(R)[0, 1]) > 0.1  # without a heading the yaw stays
+
+
+def test_rotation_turns_about_sensor_2() -> None:
+    """Orientation increments turn the desired hand about sensor 2's optical origin."""
+    from cograsp.robot.model_builder import IR2_POS
+
+    station, robot = _station(FakeSensors((0.06, 0.06, 0.085)), ratio=0.0, orientation=True)
+    _run(station, [Q4])
+    arb = station.arbiter
+    c = np.asarray(IR2_POS)
+
+    def s2() -> np.ndarray:
+        T = arb._T_des  # type: ignore[attr-defined]
+        return T[:3, :3] @ c + T[:3, 3]
+
+    R0, p0 = arb._T_des[:3, :3].copy(), s2()  # type: ignore[attr-defined]
+    _run(station, [Q4] * 10)
+    assert arb.last_output.phase == "orient"  # type: ignore[attr-defined]
+    turned = np.rad2deg(np.arccos((np.trace(R0.T @ arb._T_des[:3, :3]) - 1) / 2))  # type: ignore[attr-defined]
+    assert turned > 1.0
+    np.testing.assert_allclose(s2(), p0, atol=1e-9)

@@ -63,7 +63,7 @@ from cograsp.operator.recording import (
 from cograsp.operator.simulated_source import SimulatedOperatorSource
 from cograsp.operator.skeleton import Joint, SkeletonFrame
 from cograsp.robot.interface import HandCommand
-from cograsp.robot.model_builder import IR_SPACING
+from cograsp.robot.model_builder import IR_SPACING, IR_TO_HOLLOW, PALM_HALF, PALM_HOLLOW_Y
 from cograsp.scenarios import register_scenario
 from cograsp.scenarios.common import (
     OperatorCycle,
@@ -388,15 +388,24 @@ def run_ir_autonomous(
 # --------------------------------------------------------------------------- with an operator
 
 
-def ir_operator_goal(object_name: str, p_world_object: FloatArray, d_m: float = 0.045
-                     ) -> FloatArray:
-    """The tool point (3,) [m, world] where the operator wants the hand: the side pre-grasp.
+OPERATOR_GOAL_DEPTH_M = IR_TO_HOLLOW - (PALM_HOLLOW_Y - PALM_HALF[1])
+"""Sensor 2 to the object's near face [m] at the operator's goal: the palm against the object
+(3.5 cm: the sensors sit 4.5 cm behind the palm hollow, which is 1 cm in front of the palm).
+A person grasping from the side brings the palm to the object; aiming at the assistance's
+own 4.5 cm (d) instead, a perfect simulated operator, who stops within its closing threshold,
+left the can 4-6 mm farther out than the assistance does and missed it 5 times in 6."""
 
-    The pose the assistance itself converges to (eq. 2.25, Fig. 2.23), for the nominal side
-    rotation of the held wrist: sensor 2 ``d_m`` from the object's near face (-y side),
-    sensor 1 on the top edge, sensor 3 on the far edge. The operator does not know this
-    geometry; it is simply where a hand that grasps the object from the side is (the same goal
-    for every r, so that only r differs between the conditions of Table 3.4).
+
+def ir_operator_goal(object_name: str, p_world_object: FloatArray,
+                     d_m: float = OPERATOR_GOAL_DEPTH_M) -> FloatArray:
+    """The tool point (3,) [m, world] where the operator wants the hand: the side grasp.
+
+    The pose of the assistance's pre-grasp (eq. 2.25, Fig. 2.23) for the nominal side
+    rotation of the held wrist, sensor 1 on the top edge and sensor 3 on the far edge, with
+    the palm against the object's near face (-y side; sensor 2 ``d_m`` from it, see
+    :data:`OPERATOR_GOAL_DEPTH_M`). The operator does not know this geometry; it is simply
+    where a hand that grasps the object from the side is (the same goal for every r, so that
+    only r differs between the conditions of Table 3.4).
     """
     obj = get_object(object_name)
     half = _half_extents(object_name)

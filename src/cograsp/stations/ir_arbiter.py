@@ -89,7 +89,8 @@ SIDE_LEVEL_MAX_TILT = 0.7
 approach, which :func:`level_side_orientation` levels; a palm facing down is left alone."""
 
 
-def level_side_orientation(R_world_tool: FloatArray) -> FloatArray:
+def level_side_orientation(R_world_tool: FloatArray,
+                           heading_world: FloatArray | None = None) -> FloatArray:
     """The side-approach orientation (3, 3) nearest R_world_tool: palm normal horizontal.
 
     The IR sensors look along the palm normal +y_tool and the assistance searches the
@@ -101,11 +102,16 @@ def level_side_orientation(R_world_tool: FloatArray) -> FloatArray:
     see the object's top surface instead of its top edge. Keeps the heading of the palm
     normal and the sign of x_tool's vertical component; returns R unchanged when the palm
     faces up or down (|y . z_world| >= SIDE_LEVEL_MAX_TILT).
+
+    heading_world: (3,) if given, the palm normal points this way instead (its horizontal
+    part, normalised): the set-up's square side approach.
     """
     R = np.asarray(R_world_tool, dtype=float)
     y = R[:, 1].copy()
     if abs(y[2]) >= SIDE_LEVEL_MAX_TILT:
         return R.copy()
+    if heading_world is not None:
+        y = np.asarray(heading_world, dtype=float).copy()
     y[2] = 0.0
     y /= np.linalg.norm(y)
     x = np.array([0.0, 0.0, -1.0 if R[2, 0] <= 0.0 else 1.0])
@@ -154,6 +160,12 @@ class IRArbiter:
             tilt the operator's arm posture gave it.
         rotation_centre_tool: (3,) point [m, tool frame] the roll/yaw increments turn the
             hand about (default: sensor 2's optical origin on the right hand).
+        side_heading_world: with ``level_on_engage``, the palm normal's heading [world] held
+            in the combined mode (default +y: the robot's left, the square side approach of
+            every autonomous IR trial); None keeps the heading the operator's arm posture gave.
+            Teleoperating J0..J3 with a held wrist turns the palm 6-13 deg off square at the
+            IR placement (fig-3.9 replays), and a can is then grasped by the fingertips or
+            missed: a perfect simulated operator at the pre-grasp, r = inf, 0/6.
     """
 
     sensors: ProximitySensors | None = None
@@ -164,6 +176,7 @@ class IRArbiter:
     ik_iterations: int = IK_ITERATIONS
     level_on_engage: bool = True
     rotation_centre_tool: tuple[float, float, float] = IR2_POS
+    side_heading_world: tuple[float, float, float] | None = (0.0, 1.0, 0.0)
 
     def __post_init__(self) -> None:
         if self.sensors is None:
@@ -279,7 +292,9 @@ class IRArbiter:
         self._T_des = fk_arm(q_arm).copy()
         if self.level_on_engage and R_world_armbase is not None:
             R_world = R_world_armbase @ self._T_des[:3, :3]
-            self._T_des[:3, :3] = R_world_armbase.T @ level_side_orientation(R_world)
+            heading = None if self.side_heading_world is None else np.asarray(
+                self.side_heading_world, dtype=float)
+            self._T_des[:3, :3] = R_world_armbase.T @ level_side_orientation(R_world, heading)
         self._q_goal = np.asarray(q_arm, dtype=float).copy()
 
     def _log_events(self, t: float, out: AssistOutput) -> None:
