@@ -10,7 +10,7 @@ import pytest
 from cograsp.errors import IKInfeasible
 from cograsp.robot import ik
 from cograsp.robot import kinematics as kin
-from cograsp.robot.limits import arm_limits, torso_limits
+from cograsp.robot.limits import JointLimits, arm_limits, torso_limits
 
 LIMITS = arm_limits()
 
@@ -187,3 +187,142 @@ def test_torso_search_gives_up_with_ikinfeasible() -> None:
     T[:3, 3] = (3.0, 0.0, 1.0)
     with pytest.raises(IKInfeasible, match="torso"):
         ik.solve_with_torso(T, np.zeros(2), np.zeros(7))
+
+
+# --------------------------------------------------------------------------------------------
+# the fast path (free-angle iteration from the current J2) against the sweep
+
+
+def _sweep_only(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Make solve_arm skip its fast path: the numpy sweep answers every call."""
+    monkeypatch.setattr(ik, "_solve_fast", lambda *args, **kwargs: None)
+
+
+def _solve_both(
+    monkeypatch: pytest.MonkeyPatch,
+    T: np.ndarray,
+    starts: np.ndarray,
+    lim: JointLimits,
+    side: str = "right",
+) -> tuple[list[ik.IKSolution], list[ik.IKSolution], list[bool]]:
+    """solve_arm on each target twice, as it is and by the sweep alone: (answers, sweep's
+    answers, whether the fast path gave each answer)."""
+    taken: list[bool] = []
+    real_fast = ik._solve_fast
+
+    def spy(*args: object, **kwargs: object) -> object:
+        out = real_fast(*args, **kwargs)  # type: ignore[arg-type]
+        taken.append(out is not None)
+        return out
+
+    with monkeypatch.context() as patch:
+        patch.setattr(ik, "_solve_fast", spy)
+        fast = [ik.solve_arm(Tq, qc, lim, side) for Tq, qc in zip(T, starts, strict=True)]  # type: ignore[arg-type]
+    with monkeypatch.context() as patch:
+        _sweep_only(patch)
+        sweep = [ik.solve_arm(Tq, qc, lim, side) for Tq, qc in zip(T, starts, strict=True)]  # type: ignore[arg-type]
+    return fast, sweep, taken
+
+
+def _wide_wrist_limits() -> JointLimits:
+    """The calibrated profile with J5 over +-100 deg: the flipped wrist can be within it."""
+    lower, upper = LIMITS.lower.copy(), LIMITS.upper.copy()
+    lower[5], upper[5] = math.radians(-100.0), math.radians(100.0)
+    return JointLimits(lower, upper)
+
+
+@pytest.mark.parametrize(
+    ("side", "profile", "noise", "seed"),
+    [
+        ("right", "calibrated", 0.2, 21),
+        ("left", "calibrated", 0.2, 22),
+        ("right", "thesis", 0.3, 23),
+        ("right", "calibrated", 0.4, 24),
+        ("right", "wide wrist", 0.2, 31),
+    ],
+)
+def test_fast_path_is_as_close_as_the_sweep(
+    monkeypatch: pytest.MonkeyPatch, side: str, profile: str, noise: float, seed: int
+) -> None:
+    """On random targets near the current joints, the fast path's answer is never farther
+    from them than the sweep's (1e-5 rad: its search tolerance), within the limits and exact
+    by FK; and it answers most of them (else this would test nothing)."""
+    lim = _wide_wrist_limits() if profile == "wide wrist" else arm_limits(profile)
+    Q = np.random.default_rng(seed).uniform(lim.lower, lim.upper, size=(150, 7))
+    T = ik.fk_arm_batch(Q, side)  # type: ignore[arg-type]
+    rng = np.random.default_rng(seed + 100)
+    starts = lim.clip(Q + rng.normal(0.0, noise, Q.shape))
+    fast, sweep, used = _solve_both(monkeypatch, T, starts, lim, side)
+    assert np.mean(used) > 0.5
+    for f, s, Tq, qc, by_fast in zip(fast, sweep, T, starts, used, strict=True):
+        assert f.distance <= s.distance + 1e-5, (by_fast, f.distance, s.distance)
+        assert lim.contains(f.q)
+        np.testing.assert_allclose(kin.fk_arm(f.q, side), Tq, atol=1e-6)  # type: ignore[arg-type]
+        assert math.isclose(f.distance, float(np.linalg.norm(f.q - qc)), rel_tol=1e-9)
+
+
+def test_fast_path_with_weights_is_as_close_as_the_sweep(monkeypatch: pytest.MonkeyPatch) -> None:
+    """With uneven weights (some 0), the fast path still never answers farther than the sweep."""
+    Q, T = _targets(120, 32)
+    rng = np.random.default_rng(33)
+    starts = LIMITS.clip(Q + rng.normal(0.0, 0.2, Q.shape))
+    weights = rng.uniform(0.0, 2.0, Q.shape)
+    weights[::3, 0] = 0.0
+    for Tq, qc, w in zip(T, starts, weights, strict=True):
+        fast = ik.solve_arm(Tq, qc, LIMITS, weights=w)
+        with monkeypatch.context() as patch:
+            _sweep_only(patch)
+            sweep = ik.solve_arm(Tq, qc, LIMITS, weights=w)
+        assert fast.distance <= sweep.distance + 1e-5
+        assert math.isclose(fast.distance, math.sqrt(float(w @ (fast.q - qc) ** 2)), rel_tol=1e-9)
+
+
+def test_fast_path_check_matches_brute_force() -> None:
+    """The fast path's check that no other branch has a closer grid candidate agrees with
+    solving every branch at every grid sample (random targets, bounds, weights, skips; both
+    arms, and a profile where the flipped wrist counts)."""
+    rng = np.random.default_rng(25)
+    for side, user_limits, seed in (
+        ("right", LIMITS, 26), ("left", LIMITS, 27), ("right", _wide_wrist_limits(), 30)
+    ):
+        flip = ik._needs_flip(user_limits)
+        wrists = (False, True) if flip else (False,)
+        branches = [(s3, s1, f) for s3 in (1.0, -1.0) for s1 in (1.0, -1.0) for f in wrists]
+        geo = ik._geometry(side)  # type: ignore[arg-type]
+        lim = ik._dh_limits(user_limits, geo)
+        lower, upper = lim.lower.tolist(), lim.upper.tolist()
+        grid = ik._grid_samples(side, lower[2], upper[2], ik.DEFAULT_FREE_SAMPLES)  # type: ignore[arg-type]
+        Q, T = _targets(60, seed, side)
+        for q, Tq in zip(Q, T, strict=True):
+            qc = (geo.signs * user_limits.clip(q + rng.normal(0.0, 0.3, 7))).tolist()
+            w = rng.uniform(0.2, 2.0, 7).tolist() if rng.random() < 0.3 else [1.0] * 7
+            ctx = ik._search_context(ik._target(Tq, geo), geo, lower, upper, qc, w)
+            skip = branches[int(rng.integers(len(branches)))]
+            bound = float(rng.uniform(0.02, 1.0))
+            span = sorted(rng.uniform(lower[2], upper[2], 2)) if rng.random() < 0.3 else None
+            lo2, hi2 = (span[0], span[1]) if span else (-math.inf, math.inf)
+            expected = any(
+                (sol := ik._branch_solution(ctx.tgt, geo, g, b, ctx.lo, ctx.hi, qc, w))
+                is not None
+                and sol[0] < bound
+                for g in grid[0]
+                for b in branches
+                if not (b == skip and lo2 <= g <= hi2)
+            )
+            assert ik._other_branch_closer(grid, ctx, flip, skip, bound, lo2, hi2) == expected
+
+
+def test_fast_path_finds_minima_on_a_joint_limit(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Where the closest solution sits on a joint limit, the fast path locates the crossing
+    (to 1e-9 rad) and is at least as close as the sweep's bisection."""
+    Q, T = _targets(300, 28)
+    rng = np.random.default_rng(29)
+    starts = LIMITS.clip(Q + rng.normal(0.0, 0.2, Q.shape))
+    fast, sweep, used = _solve_both(monkeypatch, T, starts, LIMITS)
+    on_limit = 0
+    for f, s, by_fast in zip(fast, sweep, used, strict=True):
+        margin = np.minimum(f.q - LIMITS.lower, LIMITS.upper - f.q)
+        if by_fast and np.min(margin[[0, 1, 3, 4, 5, 6]]) < 1e-9:  # not J2's own limits
+            on_limit += 1
+            assert f.distance <= s.distance + 1e-9
+    assert on_limit >= 3

@@ -22,29 +22,46 @@ behind the tool origin along tool z. For a fixed J2 the position of W gives, exa
 3. th4, th5, th6 from the wrist rotation R_03^T R_target (two branches, th5 and -th5); the
    wrist singularity (th5 = 0 or 180 deg, i.e. J5 = -+90 deg) lies outside every limit profile.
 
-So each J2 gives up to 8 solutions. :func:`solve_arm` sweeps J2 over its range: one
-vectorised closed-form evaluation of a coarse grid (which includes the current J2), then a
-plain-float 1-D search along the best branch (parabolic steps; where the branch ends at a fold,
-where two J1 or two J3 solutions meet and the joints move like the square root of the distance
-to it, the fold is located exactly and the partner branch searched as well). It keeps the
-solutions inside the joint-limit profile, picks the one closest to the current joints in a
-weighted joint distance, and verifies it by forward kinematics. :func:`solve_with_torso`
-searches torso yaw and pitch (the T2 torso, :func:`cograsp.robot.kinematics.fk_chest`),
-smallest torso motion first, when the arm alone cannot reach.
+So each J2 gives up to 8 solutions. Iterating the free angle J2 (the thesis' ikfast-like
+step) happens in two ways in :func:`solve_arm`, both keeping the solutions inside the
+joint-limit profile, picking the one closest to the current joints in a weighted joint
+distance and verifying it by forward kinematics:
+
+- the fast path (:func:`_solve_fast`, plain float math): J2 starts at the current joints' J2,
+  the closest branch there is followed to its closest solution by a 1-D search in J2 (a
+  Gauss-Newton step on the joint paths, then parabolic steps; joint-limit crossings located
+  exactly), and a branch-and-bound check of the other branches at every sample of the
+  sweep's coarse J2 grid that could hold a closer candidate proves that none does. A target
+  near the current posture usually takes this path;
+- the sweep, when the fast path declines (nothing within the limits at the current J2, a
+  fold, a closer candidate elsewhere, ...): one vectorised closed-form evaluation of a coarse
+  grid over the J2 range (which includes the current J2), then a plain-float 1-D search
+  along the best branch (parabolic steps; where the branch ends at a fold, where two J1 or
+  two J3 solutions meet and the joints move like the square root of the distance to it, the
+  fold is located exactly and the partner branch searched as well).
+
+Either way the answer is no farther from the current joints than any within-limit candidate
+of the coarse grid, except that the fast path trusts the branch it followed to have no second
+minimum near the current J2 beyond what its search saw (FAST_TRUST); the tests compare both
+paths. :func:`solve_with_torso` searches torso yaw and pitch (the T2 torso,
+:func:`cograsp.robot.kinematics.fk_chest`), smallest torso motion first, when the arm alone
+cannot reach.
 
 The left arm mirrors the right: its DH table flips d0 and a2 and its DH angles are
 offset + ARM_JOINT_SIGN * q (:func:`cograsp.robot.kinematics.arm_frames`); the solver works in
 DH angles and maps limits, current joints and answers through the signs.
 
-Cost: numpy's per-call overhead, not arithmetic, dominates at these sizes, so the sweep is one
-pass of flat same-shape arrays, joint-major (reductions over joints run along the outer axis),
-and everything after it is plain float math. About 0.3-0.5 ms per solve on a shared 2-core
-machine (``cograsp.robot.ik_mink.compare_on_random_targets``).
+Cost: numpy's per-call overhead, not arithmetic, dominates at these sizes: the sweep (one
+pass of flat same-shape arrays, joint-major) takes 0.3-0.5 ms per solve on a shared 2-core
+machine, the fast path, which calls no numpy at all, a quarter to a third of that
+(``cograsp.robot.ik_mink.compare_on_random_targets``; ``cograsp bench --only ik_solve_us``).
 """
 
 from __future__ import annotations
 
+import bisect
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import NamedTuple
@@ -87,8 +104,13 @@ _LIMIT_TOL = 1e-9
 """Joint-limit tolerance [rad] (as JointLimits.contains)."""
 
 _TWO_PI = 2.0 * math.pi
+_Branch = tuple[float, float, bool]
+"""A branch of the closed form: (J3 arccos sign, J1 arccos sign, flipped wrist)."""
+_Solution = tuple[float, list[float]]
+"""(weighted squared distance to the current joints [rad^2], q (7,) [rad])."""
 _ONES7 = np.ones(7)
 _ONES7.setflags(write=False)
+_ONES7_LIST = [1.0] * 7
 
 
 # --------------------------------------------------------------------------------------------
@@ -104,7 +126,8 @@ class IKSolution:
     R_fk and R_target [rad] (both from an FK check of q).
     distance: weighted joint distance sqrt(sum w_i (q_i - q_current_i)^2) [rad].
     free_angle: the J2 value [rad] the solution was found at (= q[2]).
-    n_candidates: number of within-limit solutions the sweep found (all J2 samples, branches).
+    n_candidates: number of within-limit solutions the sweep found (all J2 samples, branches),
+    or, when the fast path answered, that its 1-D search evaluated.
     """
 
     q: FloatArray
@@ -154,6 +177,7 @@ class _ArmGeometry(NamedTuple):
     offsets_col: FloatArray  # (7, 1, 1) theta offsets, shaped for _candidates
     signs: FloatArray  # (7,) kinematics.ARM_JOINT_SIGN: DH angle = offset + sign * q
     mirrored: bool  # any sign is -1 (the left arm)
+    fk_rows: tuple[tuple[float, float, float, float], ...]  # (a, sin alpha, d, offset) x 8
 
 
 _EXPECTED_ALPHA_DEG = (90.0, 90.0, 90.0, 90.0, -90.0, 90.0, 90.0, 90.0)
@@ -186,7 +210,8 @@ def _geometry(side: Side) -> _ArmGeometry:
         a3=a3,
         d4=d4,
         d_tool=rows[7].d,
-        offsets=tuple(r.theta_offset for r in rows[:7]),
+        # plain floats (the DH table holds numpy scalars, several times slower in scalar math)
+        offsets=tuple(float(r.theta_offset) for r in rows[:7]),
         r_min=float(np.sqrt(r2.min())),
         r_max=float(np.sqrt(r2.max())),
         dh_ca=np.cos([r.alpha for r in rows]),
@@ -196,6 +221,11 @@ def _geometry(side: Side) -> _ArmGeometry:
         offsets_col=np.array([r.theta_offset for r in rows[:7]]).reshape(7, 1, 1),
         signs=np.asarray(kinematics.ARM_JOINT_SIGN[side], dtype=float).copy(),
         mirrored=bool(np.any(np.asarray(kinematics.ARM_JOINT_SIGN[side]) < 0)),
+        # every alpha is +-90 deg (checked above): cos alpha = 0, sin alpha = +-1 exactly
+        fk_rows=tuple(
+            (float(r.a), math.copysign(1.0, r.alpha), float(r.d), float(r.theta_offset))
+            for r in rows
+        ),
     )
 
 
@@ -287,16 +317,26 @@ class _Target(NamedTuple):
     r_col0: tuple[float, float, float]  # columns of the target rotation R
     r1: tuple[float, float, float]
     r_col2: tuple[float, float, float]
+    k3: float  # t_sq - a2^2 - a3^2 - d2^2 - d4^2: the J2-free part of the elbow equation [m^2]
+    phi: float  # atan2(ty, tx) [rad]: the J0 equation's phase
 
 
 def _target(T: FloatArray, geo: _ArmGeometry) -> _Target:
-    wx = T[0, 3] - geo.d_tool * T[0, 2]
-    wy = T[1, 3] - geo.d_tool * T[1, 2]
-    wz = T[2, 3] - geo.d_tool * T[2, 2]
-    # Shoulder S = Rx(90 deg) (0, 0, d0) = (0, -d0, 0).
-    dx, dy, dz = float(wx), float(wy + geo.d0), float(wz)
-    R = T[:3, :3].T.tolist()
-    return _Target(dx * dx + dy * dy + dz * dz, dx, dz, -dy, *R)
+    return _target_rows(T.tolist(), geo)
+
+
+def _target_rows(rows: list[list[float]], geo: _ArmGeometry) -> _Target:
+    """_Target of the pose given as T.tolist() (4 rows of 4 floats)."""
+    (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz) = rows[:3]
+    d_tool = geo.d_tool
+    # Wrist centre W = p - d_tool z; shoulder S = Rx(90 deg) (0, 0, d0) = (0, -d0, 0).
+    dx, dy, dz = px - d_tool * r02, py - d_tool * r12 + geo.d0, pz - d_tool * r22
+    t_sq = dx * dx + dy * dy + dz * dz
+    a2, d2, a3, d4 = geo.a2, geo.d2, geo.a3, geo.d4
+    return _Target(
+        t_sq, dx, dz, -dy, (r00, r10, r20), (r01, r11, r21), (r02, r12, r22),
+        t_sq - a2 * a2 - a3 * a3 - d2 * d2 - d4 * d4, math.atan2(dz, dx),
+    )
 
 
 @lru_cache(maxsize=32)
@@ -468,6 +508,11 @@ def arm_candidates(
 
 def _as_pose(T: ArrayLike) -> FloatArray:
     """T as a float (4, 4) array; IKInfeasible if not finite, ConfigError if not a pose."""
+    return _pose_rows(T)[0]
+
+
+def _pose_rows(T: ArrayLike) -> tuple[FloatArray, list[list[float]]]:
+    """:func:`_as_pose`, and the pose as T.tolist() (4 rows of 4 floats) for scalar math."""
     T = np.asarray(T, dtype=float)
     if T.shape != (4, 4):
         raise ConfigError(f"target pose must be a (4, 4) homogeneous transform, got {T.shape}")
@@ -486,7 +531,7 @@ def _as_pose(T: ArrayLike) -> FloatArray:
     handed = (x1 * y2 - x2 * y1) * z0 + (x2 * y0 - x0 * y2) * z1 + (x0 * y1 - x1 * y0) * z2
     if handed < 0 or max(map(abs, checks)) > 1e-6:
         raise ConfigError("target pose's rotation block is not a rotation matrix")
-    return T
+    return T, rows
 
 
 # --------------------------------------------------------------------------------------------
@@ -586,32 +631,23 @@ def _verified_best(
     return None
 
 
-def _branch_solution(
-    tgt: _Target,
-    geo: _ArmGeometry,
-    q2: float,
-    branch: tuple[float, float, bool],
-    lower: list[float],
-    upper: list[float],
-    qc: list[float],
-    w: list[float],
-) -> tuple[float, list[float]] | None:
+def _branch_angles(
+    tgt: _Target, geo: _ArmGeometry, q2: float, branch: _Branch
+) -> tuple[float, float, float, float, float, float, float] | None:
     """One branch of :func:`_candidates` at one J2, in plain float math (no numpy overhead).
 
-    branch: (J3 arccos sign, J1 arccos sign, flipped wrist). Returns (weighted squared
-    distance to qc, q wrapped into the limits) or None if the branch does not exist there or
-    breaks a limit.
+    q2: J2 [rad]; branch: (J3 arccos sign, J1 arccos sign, flipped wrist). Returns the 7 joint
+    angles [rad] (DH angle minus offset, not wrapped into the limits), or None if the branch
+    does not exist at q2 (an arccos argument beyond +-1).
     """
     a2, d2, a3, d4 = geo.a2, geo.d2, geo.a3, geo.d4
-    off = geo.offsets
+    off0, off1, off2, off3, off4, off5, off6 = geo.offsets
     sign3, sign1, flip = branch
-    th2 = q2 + off[2]
+    th2 = q2 + off2
     c2, s2 = math.cos(th2), math.sin(th2)
     alpha = (-2.0 * d4 * a2) * c2 - 2.0 * d4 * a3
     beta = 2.0 * d2 * d4
-    x3 = ((tgt.t_sq - a2 * a2 - a3 * a3 - d2 * d2 - d4 * d4) - (2.0 * a2 * a3) * c2) / math.hypot(
-        alpha, beta
-    )
+    x3 = (tgt.k3 - (2.0 * a2 * a3) * c2) / math.hypot(alpha, beta)
     if not -1.0 <= x3 <= 1.0:
         return None
     th3 = math.atan2(alpha, beta) + sign3 * math.acos(x3)
@@ -619,11 +655,12 @@ def _branch_solution(
     big_a = a3 - d4 * s3
     px, py, pz = a2 + c2 * big_a, -d2 - d4 * c3, s2 * big_a
     rho = math.hypot(px, py)
-    if rho == 0.0 or not -rho <= tgt.tz <= rho:
+    tz = tgt.tz
+    if rho == 0.0 or not -rho <= tz <= rho:
         return None
-    th1 = math.atan2(px, py) + sign1 * math.acos(tgt.tz / rho)
+    th1 = math.atan2(px, py) + sign1 * math.acos(tz / rho)
     c1, s1 = math.cos(th1), math.sin(th1)
-    th0 = math.atan2(tgt.ty, tgt.tx) - math.atan2(-pz, c1 * px - s1 * py)
+    th0 = tgt.phi - math.atan2(-pz, c1 * px - s1 * py)
     c0, s0 = math.cos(th0), math.sin(th0)
     r0, r1, r2 = tgt.r1
     h = c0 * r0 + s0 * r2
@@ -633,26 +670,83 @@ def _branch_solution(
     e0, e2 = -c2 * s3, -s2 * s3
     f, m1 = c1 * e0 + s1 * c3, c1 * c3 - s1 * e0
     m0, m2 = c0 * f + s0 * e2, s0 * f - c0 * e2
-    ra, rb = tgt.r_col0, tgt.r_col2
-    v0 = ra[0] * m0 + ra[1] * m1 + ra[2] * m2
-    v2 = rb[0] * m0 + rb[1] * m1 + rb[2] * m2
+    ra0, ra1, ra2 = tgt.r_col0
+    rb0, rb1, rb2 = tgt.r_col2
     th5 = math.acos(max(-1.0, min(1.0, u1)))
-    th4, th6 = math.atan2(-u2, u0), math.atan2(v2, v0)
+    th4 = math.atan2(-u2, u0)
+    th6 = math.atan2(rb0 * m0 + rb1 * m1 + rb2 * m2, ra0 * m0 + ra1 * m1 + ra2 * m2)
     if flip:
         th4, th5, th6 = th4 + math.pi, -th5, th6 + math.pi
-    raw = (th0, th1, th2, th3, th4, th5, th6)
-    q = []
-    cost = 0.0
-    for j in range(7):
-        lo = lower[j] - _LIMIT_TOL
-        v = raw[j] - off[j]
-        v -= _TWO_PI * math.floor((v - lo) / _TWO_PI)
-        if v > upper[j] + _LIMIT_TOL:
-            return None
-        q.append(v)
-        dv = v - qc[j]
-        cost += w[j] * dv * dv
-    return cost, q
+    return th0 - off0, th1 - off1, q2, th3 - off3, th4 - off4, th5 - off5, th6 - off6
+
+
+def _within_limits(
+    q: Sequence[float],
+    lo: list[float],
+    hi: list[float],
+    qc: list[float],
+    w: list[float],
+) -> tuple[float, list[float]] | None:
+    """(weighted squared distance to qc [rad^2], q wrapped into the limits) or None if a joint
+    breaks its limit.
+
+    q: (7,) angles [rad]; lo, hi: (7,) limits widened by _LIMIT_TOL. Each angle goes to its
+    representative in [lo, lo + 2 pi); every arm range is narrower than 2 pi, so that is the
+    only one that can lie within the limits. The tightest limits (the wrist's) are checked
+    first. Unrolled: this is the inner loop of the fast path and the 1-D searches.
+    """
+    tau = _TWO_PI
+    q0, q1, q2, q3, q4, q5, q6 = q
+    lo0, lo1, lo2, lo3, lo4, lo5, lo6 = lo
+    hi0, hi1, hi2, hi3, hi4, hi5, hi6 = hi
+    q5 = lo5 + (q5 - lo5) % tau
+    if q5 > hi5:
+        return None
+    q4 = lo4 + (q4 - lo4) % tau
+    if q4 > hi4:
+        return None
+    q6 = lo6 + (q6 - lo6) % tau
+    if q6 > hi6:
+        return None
+    q3 = lo3 + (q3 - lo3) % tau
+    if q3 > hi3:
+        return None
+    q1 = lo1 + (q1 - lo1) % tau
+    if q1 > hi1:
+        return None
+    q0 = lo0 + (q0 - lo0) % tau
+    if q0 > hi0:
+        return None
+    q2 = lo2 + (q2 - lo2) % tau
+    if q2 > hi2:
+        return None
+    c0, c1, c2, c3, c4, c5, c6 = qc
+    w0, w1, w2, w3, w4, w5, w6 = w
+    d0, d1, d2, d3 = q0 - c0, q1 - c1, q2 - c2, q3 - c3
+    d4, d5, d6 = q4 - c4, q5 - c5, q6 - c6
+    cost = (
+        w0 * d0 * d0 + w1 * d1 * d1 + w2 * d2 * d2 + w3 * d3 * d3
+        + w4 * d4 * d4 + w5 * d5 * d5 + w6 * d6 * d6
+    )
+    return cost, [q0, q1, q2, q3, q4, q5, q6]
+
+
+def _branch_solution(
+    tgt: _Target,
+    geo: _ArmGeometry,
+    q2: float,
+    branch: _Branch,
+    lo: list[float],
+    hi: list[float],
+    qc: list[float],
+    w: list[float],
+) -> tuple[float, list[float]] | None:
+    """One branch at one J2 (:func:`_branch_angles`) checked against the limits lo, hi (widened
+    by _LIMIT_TOL, :func:`_within_limits`): (cost, q) or None if it does not exist there or
+    breaks a limit.
+    """
+    q = _branch_angles(tgt, geo, q2, branch)
+    return None if q is None else _within_limits(q, lo, hi, qc, w)
 
 
 def _fold_measure(tgt: _Target, geo: _ArmGeometry, q2: float, sign3: float, use_x3: bool) -> float:
@@ -722,19 +816,31 @@ _REFINE_XTOL = 1e-5
 """Stop the J2 search when its bracket is shorter than this [rad]."""
 
 
-_Branch = tuple[float, float, bool]
-_Solution = tuple[float, list[float]]
-
-
 class _Search(NamedTuple):
     """What a 1-D search in J2 along one branch needs besides the bracket."""
 
     tgt: _Target
     geo: _ArmGeometry
-    lower: list[float]
+    lower: list[float]  # (7,) joint limits [rad]
     upper: list[float]
-    qc: list[float]
-    w: list[float]
+    qc: list[float]  # (7,) current joints [rad]
+    w: list[float]  # (7,) distance weights
+    lo: list[float]  # (7,) limits widened by _LIMIT_TOL, as _within_limits takes them
+    hi: list[float]
+
+
+def _search_context(
+    tgt: _Target,
+    geo: _ArmGeometry,
+    lower: list[float],
+    upper: list[float],
+    qc: list[float],
+    w: list[float],
+) -> _Search:
+    """The :class:`_Search` of a solve: limits, current joints, weights as (7,) lists."""
+    lo = [v - _LIMIT_TOL for v in lower]
+    hi = [v + _LIMIT_TOL for v in upper]
+    return _Search(tgt, geo, lower, upper, qc, w, lo, hi)
 
 
 def _search_branch(
@@ -767,7 +873,7 @@ def _search_branch(
         if not (a < x < b) or abs(x - c) < 0.01 * _REFINE_XTOL:
             x = 0.5 * (a + c) if c - a > b - c else 0.5 * (c + b)
             converged = False
-        sol = _branch_solution(ctx.tgt, ctx.geo, x, branch, ctx.lower, ctx.upper, ctx.qc, ctx.w)
+        sol = _branch_solution(ctx.tgt, ctx.geo, x, branch, ctx.lo, ctx.hi, ctx.qc, ctx.w)
         fx = sol[0] if sol is not None else math.inf
         if converged and fx < fc:  # a parabolic step this small: the minimum is found
             return sol
@@ -810,7 +916,9 @@ def _refine(
     n, b = divmod(i % (4 * n_grid), 4)  # layout of _candidates: (wrist, sample, 4 branches)
     flip = i >= 4 * n_grid
     branch = (1.0 if b < 2 else -1.0, 1.0 if b % 2 == 0 else -1.0, flip)
-    ctx = _Search(tgt, geo, limits.lower.tolist(), limits.upper.tolist(), qc.tolist(), w.tolist())
+    ctx = _search_context(
+        tgt, geo, limits.lower.tolist(), limits.upper.tolist(), qc.tolist(), w.tolist()
+    )
     c = float(grid[n])
     if n < n_uniform:  # a uniform-grid sample: neighbours i -+ 4
         a = float(grid[n - 1]) if n > 0 else c
@@ -832,7 +940,7 @@ def _refine(
         if fold is None:
             continue
         x, elbow = fold
-        sol = _branch_solution(tgt, geo, x, branch, ctx.lower, ctx.upper, ctx.qc, ctx.w)
+        sol = _branch_solution(tgt, geo, x, branch, ctx.lo, ctx.hi, ctx.qc, ctx.w)
         if sol is None:
             continue
         if side < 0:
@@ -859,6 +967,615 @@ def _refine(
     return best
 
 
+# --------------------------------------------------------------------------------------------
+# the fast path: the free-angle iteration started at the current J2
+
+
+FAST_STEP = 0.02
+"""Spacing [rad] of the fast path's first two J2 points: the current J2 and FAST_STEP on."""
+FAST_ITERATIONS = 10
+"""Steps of the fast path's 1-D search at most; without convergence it declines."""
+FAST_FTOL = 1e-8
+"""The fast path's search stops when its next step would lower the squared distance by less
+than this [rad^2] (as its model predicts): the distance is then within about
+FAST_FTOL / (2 distance), ~1e-8 rad, of the minimum's (a few 1e-6 rad next to a fold, where
+the joints move like a square root of J2), far below the encoder resolution (0.022 deg,
+3.8e-4 rad)."""
+FAST_PROBE = 1e-3
+"""Step [rad] into the J2 interval from a bound of it, to tell a minimum on the bound."""
+FAST_MAX_STEP = 0.5
+"""Longest step [rad] of the fast path's search: a longer one means the current J2 is not
+near a minimum of its branch, and the fast path declines."""
+
+
+class _Sample(NamedTuple):
+    """The J2-only constants of the closed form at one free-angle sample."""
+
+    q2: float  # J2 [rad] (DH angle space)
+    c2: float  # cos th2
+    s2: float  # sin th2
+    phase3: float  # atan2(alpha, beta) of the elbow equation [rad]
+    inv_h3: float  # 1 / hypot(alpha, beta) [1/m^2]
+    g3: float  # 2 a2 a3 cos th2 [m^2]
+
+
+def _sample(q2: float, geo: _ArmGeometry) -> _Sample:
+    th2 = q2 + geo.offsets[2]
+    c2 = math.cos(th2)
+    alpha = (-2.0 * geo.d4 * geo.a2) * c2 - 2.0 * geo.d4 * geo.a3
+    beta = 2.0 * geo.d2 * geo.d4
+    return _Sample(
+        q2, c2, math.sin(th2), math.atan2(alpha, beta), 1.0 / math.hypot(alpha, beta),
+        (2.0 * geo.a2 * geo.a3) * c2,
+    )
+
+
+@lru_cache(maxsize=32)
+def _grid_samples(
+    side: Side, lo2: float, hi2: float, n: int
+) -> tuple[tuple[float, ...], tuple[_Sample, ...]]:
+    """The sweep's coarse J2 grid (n samples over [lo2, hi2] [rad], DH angle space, as
+    solve_arm builds it): its J2 values (ascending) and each sample's constants."""
+    geo = _geometry(side)
+    q2 = tuple((lo2 + (hi2 - lo2) * _unit_grid(n)).tolist())
+    return q2, tuple(_sample(x, geo) for x in q2)
+
+
+def _other_branch_closer(
+    grid: tuple[tuple[float, ...], tuple[_Sample, ...]],
+    ctx: _Search,
+    flip: bool,
+    skip: _Branch,
+    bound: float,
+    skip_from: float = -math.inf,
+    skip_to: float = math.inf,
+) -> bool:
+    """Whether a branch other than skip (skip too, outside J2 in [skip_from, skip_to] [rad])
+    has a within-limit candidate closer than bound [rad^2] at a sample of the coarse J2 grid
+    (:func:`_grid_samples`).
+
+    Only samples with w2 (J2 - qc2)^2 < bound can hold one; at each, the elbow and shoulder
+    stages of the closed form give the distance of J2, J3 and J1 so far, which drops almost
+    every other branch (the other J3 solution is usually outside the elbow's limits, the other
+    J1 solution far from the current one); the few left are solved in full
+    (:func:`_branch_solution`). Exact: the same candidates as the numpy sweep's.
+
+    The other J1 solution of skip's elbow usually goes without solving for J1: the two are the
+    zeros of F(th1) = px sin th1 + py cos th1 - tz (th1 = J1 + offset), with slopes of opposite
+    signs (skip's, -sign1 rho sin(acos(tz / rho)), and the other's). Within r1 of the current
+    th1c, r1^2 = (bound - distance so far) / w1 < (pi/2)^2, F is monotone if
+    |F'(th1c)| >= rho r1 (>= rho sin r1); then it has at most one zero there, of the sign of
+    F'(th1c). If that is skip's sign, the other solution is farther than r1: too far.
+    """
+    tgt, geo, _, _, qc, w, lo, hi = ctx
+    a2, d2, a3, d4 = geo.a2, geo.d2, geo.a3, geo.d4
+    off1, off3 = geo.offsets[1], geo.offsets[3]
+    k3, tz = tgt.k3, tgt.tz
+    qc1, qc2, qc3 = qc[1], qc[2], qc[3]
+    w1, w2, w3 = w[1], w[2], w[3]
+    lo1, hi1, lo3, hi3 = lo[1], hi[1], lo[3], hi[3]
+    tau = _TWO_PI
+    wrists = (False, True) if flip else (False,)
+    c1c, s1c = math.cos(qc1 + off1), math.sin(qc1 + off1)
+    quick = not flip and w1 > 0.0  # the monotonicity test applies (one wrist per J1)
+    r1_max = 0.25 * math.pi * math.pi * w1  # (pi/2)^2 w1
+    q2s, samples = grid
+    first, last = 0, len(samples)
+    if w2 > 0.0:  # the J2 window
+        half = math.sqrt(bound / w2)
+        first = bisect.bisect_left(q2s, qc2 - half)
+        last = bisect.bisect_right(q2s, qc2 + half)
+    for q2, c2, _, phase3, inv_h3, g3 in samples[first:last]:
+        d = q2 - qc2
+        f2 = w2 * d * d
+        x3 = (k3 - g3) * inv_h3
+        if f2 >= bound or not -1.0 <= x3 <= 1.0:
+            continue
+        skipped = skip if skip_from <= q2 <= skip_to else None
+        acos3 = math.acos(x3)
+        for sign3 in (1.0, -1.0):
+            th3 = phase3 + sign3 * acos3
+            v3 = lo3 + (th3 - off3 - lo3) % tau
+            if v3 > hi3:
+                continue
+            d = v3 - qc3
+            f3 = f2 + w3 * d * d
+            if f3 >= bound:
+                continue
+            big_a = a3 - d4 * math.sin(th3)
+            px, py = a2 + c2 * big_a, -d2 - d4 * math.cos(th3)
+            if quick and skipped is not None and sign3 == skipped[0]:
+                room = bound - f3  # = w1 r1^2
+                slope = px * c1c - py * s1c  # F'(th1c)
+                if (
+                    room < r1_max
+                    and slope * skipped[1] < 0.0
+                    and slope * slope * w1 >= (px * px + py * py) * room
+                ):
+                    continue
+            rho = math.hypot(px, py)
+            if not (rho > 0.0 and -rho <= tz <= rho):
+                continue
+            phase1, acos1 = math.atan2(px, py), math.acos(tz / rho)
+            for sign1 in (1.0, -1.0):
+                if skipped is not None and not flip and (sign3, sign1) == skipped[:2]:
+                    continue
+                v1 = lo1 + (phase1 + sign1 * acos1 - off1 - lo1) % tau
+                if v1 > hi1:
+                    continue
+                d = v1 - qc1
+                if f3 + w1 * d * d >= bound:
+                    continue
+                for flipped in wrists:
+                    branch = (sign3, sign1, flipped)
+                    if branch != skipped:
+                        sol = _branch_solution(tgt, geo, q2, branch, lo, hi, qc, w)
+                        if sol is not None and sol[0] < bound:
+                            return True
+    return False
+
+
+def _best_at(
+    smp: _Sample, ctx: _Search, flip: bool, bound: float = math.inf
+) -> tuple[float, list[float], _Branch] | None:
+    """The closest within-limit solution at one J2 sample, if it is closer than bound.
+
+    The closed form of :func:`_branch_angles` for every branch at once (shared J2 and J3
+    parts), as a branch and bound: the joints come in the closed form's order J2, J3, J1, J0,
+    J5, J4, J6, and a branch is dropped as soon as a joint breaks its limit or the weighted
+    squared distance of the joints so far reaches bound [rad^2] (the other terms only add to
+    it); of the two J1 solutions the closer goes first, so that the other is usually dropped
+    early. Returns (cost, q (7,) wrapped into the limits, branch), or None if no branch beats
+    bound.
+    """
+    q2, c2, s2, phase3, inv_h3, g3 = smp
+    tgt, geo, _, _, qc, w, lo, hi = ctx
+    d = q2 - qc[2]
+    f2 = w[2] * d * d
+    if f2 >= bound:
+        return None
+    x3 = (tgt.k3 - g3) * inv_h3
+    if not -1.0 <= x3 <= 1.0:  # the wrist centre is out of reach at this J2
+        return None
+    a2, d2, a3, d4 = geo.a2, geo.d2, geo.a3, geo.d4
+    off0, off1, _, off3, off4, off5, off6 = geo.offsets
+    tz, phi = tgt.tz, tgt.phi
+    r0, r1, r2 = tgt.r1
+    ra0, ra1, ra2 = tgt.r_col0
+    rb0, rb1, rb2 = tgt.r_col2
+    tau = _TWO_PI
+    found: tuple[float, list[float], _Branch] | None = None
+    acos3 = math.acos(x3)
+    for sign3 in (1.0, -1.0):  # 1. elbow
+        th3 = phase3 + sign3 * acos3
+        v3 = lo[3] + (th3 - off3 - lo[3]) % tau
+        if v3 > hi[3]:
+            continue
+        d = v3 - qc[3]
+        f3 = f2 + w[3] * d * d
+        if f3 >= bound:
+            continue
+        s3, c3 = math.sin(th3), math.cos(th3)
+        big_a = a3 - d4 * s3
+        px, py, pz = a2 + c2 * big_a, -d2 - d4 * c3, s2 * big_a
+        rho = math.hypot(px, py)
+        if not (rho > 0.0 and -rho <= tz <= rho):
+            continue
+        phase1, acos1 = math.atan2(px, py), math.acos(tz / rho)
+        e0, e2 = -c2 * s3, -s2 * s3
+        shoulders = []
+        for sign1 in (1.0, -1.0):  # 2. shoulder
+            th1 = phase1 + sign1 * acos1
+            v1 = lo[1] + (th1 - off1 - lo[1]) % tau
+            if v1 <= hi[1]:
+                d = v1 - qc[1]
+                shoulders.append((f3 + w[1] * d * d, th1, v1, sign1))
+        if len(shoulders) == 2 and shoulders[1][0] < shoulders[0][0]:
+            shoulders.reverse()
+        for f1, th1, v1, sign1 in shoulders:
+            if f1 >= bound:
+                continue
+            c1, s1 = math.cos(th1), math.sin(th1)
+            th0 = phi - math.atan2(-pz, c1 * px - s1 * py)
+            v0 = lo[0] + (th0 - off0 - lo[0]) % tau
+            if v0 > hi[0]:
+                continue
+            d = v0 - qc[0]
+            f0 = f1 + w[0] * d * d
+            if f0 >= bound:
+                continue
+            c0, s0 = math.cos(th0), math.sin(th0)  # 3. wrist, as in _branch_angles
+            h = c0 * r0 + s0 * r2
+            y0, y1, y2 = c1 * h - s1 * r1, -(s1 * h + c1 * r1), s0 * r0 - c0 * r2
+            z = c2 * y0 + s2 * y2
+            u0, u1, u2 = c3 * z - s3 * y1, s3 * z + c3 * y1, s2 * y0 - c2 * y2
+            f, m1 = c1 * e0 + s1 * c3, c1 * c3 - s1 * e0
+            m0, m2 = c0 * f + s0 * e2, s0 * f - c0 * e2
+            th5 = math.acos(max(-1.0, min(1.0, u1)))
+            th4 = math.atan2(-u2, u0)
+            th6 = math.atan2(rb0 * m0 + rb1 * m1 + rb2 * m2, ra0 * m0 + ra1 * m1 + ra2 * m2)
+            for flipped in (False, True) if flip else (False,):
+                if flipped:
+                    th4, th5, th6 = th4 + math.pi, -th5, th6 + math.pi
+                v5 = lo[5] + (th5 - off5 - lo[5]) % tau
+                if v5 > hi[5]:
+                    continue
+                d = v5 - qc[5]
+                f5 = f0 + w[5] * d * d
+                if f5 >= bound:
+                    continue
+                v4 = lo[4] + (th4 - off4 - lo[4]) % tau
+                if v4 > hi[4]:
+                    continue
+                d = v4 - qc[4]
+                f4 = f5 + w[4] * d * d
+                if f4 >= bound:
+                    continue
+                v6 = lo[6] + (th6 - off6 - lo[6]) % tau
+                if v6 > hi[6]:
+                    continue
+                d = v6 - qc[6]
+                cost = f4 + w[6] * d * d
+                if cost < bound:
+                    bound = cost
+                    found = (cost, [v0, v1, q2, v3, v4, v5, v6], (sign3, sign1, flipped))
+    return found
+
+
+FAST_TRUST = 0.6
+"""Half-width [rad] of the J2 window (w2 (J2 - current J2)^2 < the answer's squared distance)
+up to which the fast path trusts the branch it followed to have no other minimum in the
+window outside what its search saw; beyond, it checks that branch's grid samples there too
+(a start far from the target: its cost along a branch can have several minima). With
+weights given to solve_arm it trusts nothing (0)."""
+
+
+class _BranchMinimum(NamedTuple):
+    """The closest solution along one branch found by :func:`_branch_search`."""
+
+    cost: float  # weighted squared distance to the current joints [rad^2]
+    q2: float  # its J2 [rad]
+    q: list[float]  # (7,) joints [rad], within the limits
+    curvature: float  # h of the last model: cost ~ cost_min + h (J2 - J2_min)^2 [1]
+    n_points: int  # within-limit solutions the search evaluated
+    q2_from: float  # the J2 interval [rad] known to be within the limits on this branch
+    q2_to: float  # (narrower than the J2 limits where the search met another joint's)
+    seen_from: float  # the J2 interval [rad] the search evaluated
+    seen_to: float
+
+
+_CROSSING_ITERATIONS = 12
+"""Regula falsi steps at most to locate where a branch leaves a joint's limits."""
+_CROSSING_XTOL = 1e-12
+"""... until the bracket is shorter than this [rad] of J2."""
+
+
+def _limit_crossing(
+    ctx: _Search,
+    branch: _Branch,
+    x_in: float,
+    x_out: float,
+    q_out: Sequence[float],
+) -> tuple[float, float, list[float]] | None:
+    """Where the branch, within the limits at J2 = x_in, leaves them toward x_out [rad].
+
+    q_out: the branch's (unwrapped) angles at x_out, where some joint breaks its limit. The
+    Illinois variant of regula falsi on that joint's signed distance to the limit it crosses
+    (switching joint if another one breaks its limit first). Returns (cost, J2, q) of the
+    within-limit end of the final bracket (at most _CROSSING_XTOL from the crossing), or None
+    if the branch ends (a fold) in between.
+    """
+    tgt, geo, _, _, qc, w, lo, hi = ctx
+    pi, tau = math.pi, _TWO_PI
+
+    def excess(q: Sequence[float]) -> tuple[int, float, bool]:
+        """The joint furthest beyond its limits, how far [rad], and whether past the upper."""
+        worst, amount, upper = -1, 0.0, True
+        for j in range(7):
+            v = lo[j] + (q[j] - lo[j]) % tau
+            if v > hi[j]:
+                over, under = v - hi[j], lo[j] + tau - v
+                if min(over, under) > amount:
+                    worst, amount, upper = j, min(over, under), over <= under
+        return worst, amount, upper
+
+    def margin(q: Sequence[float], j: int, upper: bool) -> float:
+        """Signed distance [rad] of joint j inside the limit it crosses (< 0: beyond)."""
+        if upper:
+            return -((q[j] - hi[j] + pi) % tau - pi)
+        return (q[j] - lo[j] + pi) % tau - pi
+
+    q_in = _branch_angles(tgt, geo, x_in, branch)
+    sol_in = None if q_in is None else _within_limits(q_in, lo, hi, qc, w)
+    j, _, upper = excess(q_out)
+    if q_in is None or sol_in is None or j < 0:
+        return None
+    m_in, m_out = margin(q_in, j, upper), margin(q_out, j, upper)
+    side = 0
+    for _ in range(_CROSSING_ITERATIONS):
+        if abs(x_out - x_in) < _CROSSING_XTOL or not m_in > 0.0 > m_out:
+            break
+        x = (x_in * m_out - x_out * m_in) / (m_out - m_in)
+        q = _branch_angles(tgt, geo, x, branch)
+        if q is None:  # a fold between: not a limit crossing
+            return None
+        sol = _within_limits(q, lo, hi, qc, w)
+        if sol is not None:
+            x_in, m_in, sol_in = x, margin(q, j, upper), sol
+            if side == -1:
+                m_out *= 0.5
+            side = -1
+            continue
+        k, _, k_upper = excess(q)
+        if k != j:  # another joint leaves its limits first: follow that one
+            j, upper = k, k_upper
+            m_in = margin(q_in if q_in is not None else q, j, upper)
+            side = 0
+        x_out, m_out, q_out = x, margin(q, j, upper), q
+        if side == 1:
+            m_in *= 0.5
+        side = 1
+    return sol_in[0], x_in, sol_in[1]
+
+
+def _gauss_newton_step(
+    a: float, qa: list[float], b: float, qb: list[float], qc: list[float], w: list[float]
+) -> tuple[float, float]:
+    """A Gauss-Newton step for the distance along a branch, from two points on it.
+
+    a, b: J2 [rad] of two solutions qa, qb (7,) on one branch, a the closer to qc. Each
+    joint's path q_j(J2) is taken as the line through them, and sum w_j (q_j - qc_j)^2 of
+    that model minimised: the J2 of the point on the line closest to qc. Returns that J2 and
+    h = f''/2 of the model [1]. The joints' paths are nearly straight over the steps this
+    takes, so the step lands far closer to the minimum than a parabola through three costs.
+    """
+    iab = 1.0 / (b - a)
+    g = h = 0.0
+    for va, vb, c0, wj in zip(qa, qb, qc, w, strict=True):
+        s1 = (vb - va) * iab
+        g += wj * (va - c0) * s1
+        h += wj * s1 * s1
+    return (a - g / h if h > 0.0 else math.nan), h
+
+
+def _newton_step(
+    pts: list[tuple[float, float, list[float]]], qc: list[float], w: list[float]
+) -> tuple[float, float]:
+    """A Newton step for the distance along a branch, from three points on it.
+
+    pts: three points (cost, J2 [rad], q (7,)) on one branch, pts[0] the closest. Each
+    joint's path q_j(J2) is interpolated by the parabola through them (divided differences)
+    and f = sum w_j (q_j - qc_j)^2 of that model gets one Newton step from pts[0]: slower to
+    compute than the parabola through the three costs, but not fooled where the cost is far
+    from quadratic over the points' spread. Returns the step's J2 [rad] and h = f''/2 [1].
+    """
+    (_, a, qa), (_, b, qb), (_, c, qq) = pts
+    iab, ibc, iac, ab = 1.0 / (b - a), 1.0 / (c - b), 1.0 / (c - a), a - b
+    g = h = 0.0
+    for va, vb, vc, c0, wj in zip(qa, qb, qq, qc, w, strict=True):
+        s1 = (vb - va) * iab
+        s2 = ((vc - vb) * ibc - s1) * iac
+        r = va - c0
+        dr = s1 + s2 * ab  # the model's slope at a
+        g += wj * r * dr
+        h += wj * (dr * dr + 2.0 * r * s2)
+    return (a - g / h if h > 0.0 else math.nan), h
+
+
+def _branch_search(
+    ctx: _Search, branch: _Branch, x0: float, f0: float, q0: list[float]
+) -> _BranchMinimum | None:
+    """The closest solution along one branch near J2 = x0, by a Gauss-Newton step and then
+    successive parabolic interpolation.
+
+    Starts from x0 [rad] (cost f0, solution q0) and x0 + FAST_STEP (- at the upper J2 limit),
+    steps from these two by :func:`_gauss_newton_step`, then to the vertex of the parabola
+    through the costs of the three closest points so far (by :func:`_newton_step` once a
+    parabola fails: not convex, too long a step, or no progress), until a step would gain
+    less than FAST_FTOL. Steps are clipped into the known within-limit J2 interval:
+    the J2 limits, narrowed where a point broke another joint's limit and
+    :func:`_limit_crossing` located the crossing (which then counts as a point), so a minimum
+    on a joint limit is found as well (a probe FAST_PROBE inside tells it from one inside).
+    Returns the closest point, or None when the minimum is not one this search can trust:
+    the branch ends (a fold), the model is not convex, a step exceeds FAST_MAX_STEP or makes
+    no progress, or FAST_ITERATIONS steps do not converge. The sweep handles those.
+    """
+    tgt, geo, lower, upper, qc, w, lo, hi = ctx
+    lo2, hi2 = lower[2], upper[2]
+    if hi2 - lo2 < 2.0 * FAST_STEP:
+        return None
+    x = x0 + FAST_STEP if x0 + FAST_STEP <= hi2 else x0 - FAST_STEP
+    pts = [(f0, x0, q0)]  # the three closest points: (cost, J2, q), pts[0] the closest
+    newton = False  # once a parabolic step fails, Newton steps on the joint paths
+    seen_from = seen_to = x0
+    for n_steps in range(FAST_ITERATIONS + 1):
+        if n_steps:
+            pts.sort()  # by cost
+            del pts[3:]
+            if len(pts) == 2:
+                x_step, h = _gauss_newton_step(pts[0][1], pts[0][2], pts[1][1], pts[1][2], qc, w)
+            elif newton:
+                x_step, h = _newton_step(pts, qc, w)
+            else:
+                # The parabola through the three costs, from divided differences (in any
+                # order): p(x) = fa + dab (x - a) + h (x - a) (x - b), convex if h > 0.
+                (fa, a, _), (fb, b, _), (fc, c, _) = pts
+                dab = (fb - fa) / (b - a)
+                h = ((fc - fb) / (c - b) - dab) / (c - a)
+                x_step = 0.5 * (a + b) - dab / (2.0 * h) if h > 0.0 else math.nan
+                if not (h > 0.0 and abs(x_step - a) <= FAST_MAX_STEP):
+                    newton = True
+                    x_step, h = _newton_step(pts, qc, w)
+            if not h > 0.0:
+                return None
+            a = pts[0][1]
+            x = min(max(x_step, lo2), hi2)
+            step = abs(x - a)
+            gap = abs(pts[1][1] - a)  # how local the model is
+            if len(pts) == 3:
+                gap = min(gap, abs(pts[2][1] - a))
+            if x == a and gap > 2.0 * FAST_PROBE:
+                # The step leaves the J2 interval at its closest point, which is on a bound:
+                # a minimum on the bound only if the cost rises into the interval, which a
+                # probe FAST_PROBE inside shows (the other points may be too far off to tell).
+                x = a + FAST_PROBE if a == lo2 else a - FAST_PROBE
+            elif h * step * step < FAST_FTOL:  # the predicted gain, or less
+                if gap <= FAST_STEP:
+                    return _BranchMinimum(
+                        pts[0][0], a, pts[0][2], h, n_steps + 1, lo2, hi2, seen_from, seen_to
+                    )
+                # a model from far points may misjudge the gain: probe next to the closest
+                x = a + math.copysign(max(step, FAST_PROBE), x_step - a)
+                if not lo2 <= x <= hi2:
+                    x = 2.0 * a - x
+            elif step > FAST_MAX_STEP or x == pts[1][1] or x == pts[-1][1]:
+                return None
+        q = _branch_angles(tgt, geo, x, branch)
+        if q is None:  # the branch ends (a fold)
+            return None
+        seen_from, seen_to = min(seen_from, x), max(seen_to, x)
+        sol = _within_limits(q, lo, hi, qc, w)
+        if sol is not None:
+            point = (sol[0], x, sol[1])
+        else:  # a joint leaves its limits: the crossing from the nearest point bounds J2
+            near = min(pts, key=lambda p: abs(p[1] - x))[1]
+            crossing = _limit_crossing(ctx, branch, near, x, q)
+            if crossing is None or any(crossing[1] == p[1] for p in pts):
+                return None
+            point = crossing
+            if x > near:
+                hi2 = crossing[1]
+            else:
+                lo2 = crossing[1]
+        if len(pts) == 3 and not point[0] < pts[2][0]:  # no progress
+            if newton:
+                return None
+            newton = True
+            continue
+        pts.append(point)
+    return None
+
+
+class _FastSolution(NamedTuple):
+    """An answer of :func:`_solve_fast` (DH angle space)."""
+
+    cost: float  # weighted squared distance to the current joints [rad^2]
+    q: list[float]  # (7,) joints [rad], within the limits
+    position_error: float  # FK check [m]
+    orientation_error: float  # FK check [rad]
+    n_candidates: int  # within-limit solutions evaluated
+
+
+def _solve_fast(
+    side: Side,
+    tgt: _Target,
+    geo: _ArmGeometry,
+    rows: list[list[float]],
+    limits: JointLimits,
+    qc: list[float],
+    w: list[float],
+    free_samples: int,
+    trust: float = FAST_TRUST,
+) -> _FastSolution | None:
+    """solve_arm's fast path, in plain float math: the thesis' ikfast-like iteration of the
+    free angle J2, started at the current joints' J2 instead of swept over its range.
+
+    1. The closest within-limit solution at J2 = the current J2 (clipped into its limits),
+       all branches (:func:`_best_at`).
+    2. The closest solution along its branch from there (:func:`_branch_search`): a minimum
+       inside the J2 interval the branch stays within the limits, or on its end (cost f*).
+    3. The check that no grid candidate is closer (:func:`_other_branch_closer`): the other
+       branches at every sample of the sweep's coarse J2 grid that could beat f*, and the
+       branch followed beyond a joint limit the search met or, when that J2 window is wider
+       than trust [rad] (a start far from the target), outside the J2 interval the search
+       saw. Elsewhere the branch followed is trusted to have no other minimum, as it has for
+       targets near the current posture (tests compare with the sweep).
+    4. The FK check (POSITION_TOLERANCE, ORIENTATION_TOLERANCE).
+
+    rows: the target pose as T.tolist(); limits, qc (7,) [rad], w (7,): DH angle space;
+    free_samples: the sweep's coarse grid size. Returns None when a step declines: solve_arm
+    then runs the sweep.
+    """
+    lower, upper = limits.lower.tolist(), limits.upper.tolist()
+    flip = _needs_flip(limits)
+    x0 = min(max(qc[2], lower[2]), upper[2])
+    ctx = _search_context(tgt, geo, lower, upper, qc, w)
+    start = _best_at(_sample(x0, geo), ctx, flip)
+    if start is None:
+        return None
+    f0, q0, branch = start
+    found = _branch_search(ctx, branch, x0, f0, q0)
+    if found is None:
+        return None
+    f_best, q_best = found.cost, found.q
+    grid = _grid_samples(side, lower[2], upper[2], free_samples)
+    # A grid sample of the branch so near the minimum that the search's tolerance cannot
+    # tell them apart may be closer by up to FAST_FTOL: take it then (the sweep would).
+    i = bisect.bisect_left(grid[0], found.q2)
+    for g in grid[0][max(i - 1, 0) : i + 1]:
+        if found.curvature * (g - found.q2) ** 2 < FAST_FTOL:
+            sol = _branch_solution(tgt, geo, g, branch, ctx.lo, ctx.hi, qc, w)
+            if sol is not None and sol[0] < f_best:
+                f_best, q_best = sol
+    # The branch followed is checked like the others where it may have another minimum:
+    # beyond a joint limit the search met (it may come back within the limits there), and,
+    # when the window of J2 that could hold a closer candidate is wider than trust, outside
+    # the J2 interval the search saw.
+    skip_from, skip_to = found.q2_from, found.q2_to
+    if w[2] * trust * trust < f_best:
+        skip_from, skip_to = max(skip_from, found.seen_from), min(skip_to, found.seen_to)
+    if _other_branch_closer(grid, ctx, flip, branch, f_best, skip_from, skip_to):
+        return None
+    dp, dr = _fk_error(q_best, geo, rows)
+    if dp <= POSITION_TOLERANCE and dr <= ORIENTATION_TOLERANCE:
+        return _FastSolution(f_best, q_best, dp, dr, found.n_points)
+    return None
+
+
+def _fk_error(
+    q: list[float], geo: _ArmGeometry, rows: list[list[float]]
+) -> tuple[float, float]:
+    """:func:`pose_error` of FK(q) against the pose rows (T.tolist()), in plain float math.
+
+    q: (7,) DH-space joint angles [rad]. A modified-DH row Rx(alpha) Tx(a) Rz(th) Tz(d) with
+    alpha = +-90 deg (sa = sin alpha = +-1, cos alpha = 0; :func:`_geometry` checks) maps the
+    frame's axes (X, Y, Z) and origin p to (ct X + sa st Z, sa ct Z - st X, -sa Y) and
+    p + a X - sa d Y.
+    """
+    x0, x1, x2 = 1.0, 0.0, 0.0
+    y0, y1, y2 = 0.0, 1.0, 0.0
+    z0, z1, z2 = 0.0, 0.0, 1.0
+    p0 = p1 = p2 = 0.0
+    for (a, sa, d, off), qi in zip(geo.fk_rows, (*q, 0.0), strict=True):
+        if a:
+            p0, p1, p2 = p0 + a * x0, p1 + a * x1, p2 + a * x2
+        if d:
+            sd = sa * d
+            p0, p1, p2 = p0 - sd * y0, p1 - sd * y1, p2 - sd * y2
+        th = off + qi
+        ct, st = math.cos(th), math.sin(th)
+        if sa > 0.0:
+            x0, x1, x2, y0, y1, y2, z0, z1, z2 = (
+                ct * x0 + st * z0, ct * x1 + st * z1, ct * x2 + st * z2,
+                ct * z0 - st * x0, ct * z1 - st * x1, ct * z2 - st * x2,
+                -y0, -y1, -y2,
+            )
+        else:
+            x0, x1, x2, y0, y1, y2, z0, z1, z2 = (
+                ct * x0 - st * z0, ct * x1 - st * z1, ct * x2 - st * z2,
+                -ct * z0 - st * x0, -ct * z1 - st * x1, -ct * z2 - st * x2,
+                y0, y1, y2,
+            )
+    (t00, t01, t02, t03), (t10, t11, t12, t13), (t20, t21, t22, t23) = rows[:3]
+    dp = math.sqrt((p0 - t03) ** 2 + (p1 - t13) ** 2 + (p2 - t23) ** 2)
+    e = (
+        (x0 - t00) ** 2 + (x1 - t10) ** 2 + (x2 - t20) ** 2
+        + (y0 - t01) ** 2 + (y1 - t11) ** 2 + (y2 - t21) ** 2
+        + (z0 - t02) ** 2 + (z1 - t12) ** 2 + (z2 - t22) ** 2
+    )
+    return dp, 2.0 * math.asin(min(1.0, math.sqrt(e / 8.0)))
+
+
 def solve_arm(
     T_armbase_tool: ArrayLike,
     q_current: ArrayLike,
@@ -877,10 +1594,16 @@ def solve_arm(
     free_angle: if given, J2 is held at this value [rad] instead of swept.
     weights: (7,) weights of the joint distance sqrt(sum w (q - q_current)^2) (default ones).
 
-    When the coarse grid finds no solution, fine grids around the candidates that miss the
-    limits by the least, then one FALLBACK_FACTOR times finer uniform grid, are tried (narrow
-    feasible J2 windows). The answer is never farther from q_current than any
-    within-limit candidate of the coarse grid: the 1-D search only accepts improvements.
+    First the fast path (:func:`_solve_fast`): J2 from the current J2 along the closest branch
+    there, accepted when no other branch has a closer candidate on the coarse grid. Else the
+    sweep of the coarse grid; when it finds no solution, fine grids around the candidates that
+    miss the limits by the least, then one FALLBACK_FACTOR times finer uniform grid, are tried
+    (narrow feasible J2 windows). The answer is never farther from q_current than any
+    within-limit candidate of the coarse grid (the sweep's 1-D search only accepts
+    improvements), except that the fast path trusts the branch it follows to have a single
+    minimum within FAST_TRUST of the current J2 outside what its search saw (tests compare
+    the two paths; a counter-example, a second minimum on the same branch, turns up in about
+    one in several thousand random targets near the current posture).
 
     Raises IKInfeasible when no solution within the limits exists, saying whether the position
     is out of reach or which joint limits cut every solution.
@@ -888,19 +1611,21 @@ def solve_arm(
     side = _check_side(side)
     geo = _geometry(side)
     limits = arm_limits() if limits is None else limits
-    T = _as_pose(T_armbase_tool)
+    T, rows = _pose_rows(T_armbase_tool)
     qc = np.asarray(q_current, dtype=float)
-    if qc.shape != (7,) or not np.all(np.isfinite(qc)):
+    qc_list = qc.tolist() if qc.shape == (7,) else []
+    if not qc_list or not all(map(math.isfinite, qc_list)):
         raise ConfigError(f"q_current must be 7 finite angles [rad], got {qc!r}")
     if weights is None:
-        w = _ONES7
+        w, w_list = _ONES7, _ONES7_LIST
     else:
         w = np.asarray(weights, dtype=float)
         if w.shape != (7,) or not np.all(w >= 0):
             raise ConfigError("weights must be 7 non-negative numbers")
+        w_list = w.tolist()
     if free_samples < 2:
         raise ConfigError(f"free_samples must be at least 2, got {free_samples}")
-    tgt = _target(T, geo)
+    tgt = _target_rows(rows, geo)
     if free_angle is not None:
         lo2, hi2 = float(limits.lower[2]), float(limits.upper[2])
         if not lo2 - _LIMIT_TOL <= free_angle <= hi2 + _LIMIT_TOL:
@@ -912,15 +1637,32 @@ def solve_arm(
     if geo.mirrored:  # solve in DH angle space (sign * q), map the answer back
         limits = _dh_limits(limits, geo)
         qc = geo.signs * qc
+        qc_list = qc.tolist()
         free_angle = None if free_angle is None else float(geo.signs[2] * free_angle)
+
+    if free_angle is None:
+        # Fast path: the free-angle iteration from the current J2, in plain float math.
+        # Uneven weights (a joint weighted 0) can flatten the distance along a branch into
+        # several minima: then the fast path trusts its search nowhere beyond what it saw.
+        trust = FAST_TRUST if weights is None else 0.0
+        fast = _solve_fast(side, tgt, geo, rows, limits, qc_list, w_list, free_samples, trust)
+        if fast is not None:
+            q = np.array(fast.q)
+            if geo.mirrored:
+                q *= geo.signs
+            return IKSolution(
+                q, fast.position_error, fast.orientation_error, math.sqrt(fast.cost),
+                float(q[2]), fast.n_candidates,
+            )
+
     bounds = _bounds(limits, qc, w)
     lo2, hi2 = float(limits.lower[2]), float(limits.upper[2])
-
     if free_angle is not None:
         qw, cost = _sweep(tgt, geo, np.array([float(free_angle)]), bounds)
         n_found = int(np.isfinite(cost).sum())
     else:
-        # Coarse grid over the J2 range plus the current J2 (the search starts near it).
+        # The numpy sweep, when the scan found nothing: the coarse grid over the J2 range plus
+        # the current J2, then the fallbacks for narrow feasible J2 windows.
         grid = np.empty(free_samples + 1)
         grid[:-1] = lo2 + (hi2 - lo2) * _unit_grid(free_samples)
         grid[-1] = min(max(float(qc[2]), lo2), hi2)
