@@ -12,12 +12,17 @@ Every parameter says where it comes from. Two kinds:
   subject aims at the can's 4/10, close to the Table 3.4 mean of 4.2/10). Never against any
   assisted result (r < inf, human-aided): those are what the simulation must *predict*.
 
-Calibration method (``cograsp.operator.human.reach_success_rate``): 100 kinematic reaches per
-subject to the can position of :data:`cograsp.operator.human.DEFAULT_GOAL_WORLD`, success =
-tool point within :data:`cograsp.operator.human.REACH_SUCCESS_RADIUS_M` of the goal when the
-operator closes the hand (a proxy until the simulated grasp check replaces it); the
-depth-bias sigma was adjusted per subject (rng seed 10; +-0.05 sampling error), the rest set
-by hand from the skill ordering. Result: 0.73, 0.29, 0.20, 0.31, 0.64 for subjects 1-5.
+Calibration method, subjects 1-5: the simulated trial itself. Full teleoperation of the can
+through the IR scenario at r = inf (:func:`cograsp.scenarios.ir.run_ir_session`, the operator
+closes the hand, the grasp check lifts and judges), 10 trials per setting; only
+``depth_bias_sigma_m`` was adjusted (the skill parameters keep the ordering set by hand at
+first). Round 1 (seeds 1000-1009) at the earlier sigmas 0.012, 0.036, 0.075, 0.038, 0.013:
+5, 1, 0, 1, 2 of 10; round 2 (seeds 2000-2009) at 0.004, 0.022, 0.030, 0.022, 0.006: 6, 1,
+1, 3, 7 of 10; the values below interpolate toward 7, 3, 2, 3, 6. A perfect operator (no
+noise, no misjudgement) succeeds 6 of 6, so the failures come from the person model.
+``cograsp reproduce calibrate-subjects`` measures the result on its own seeds. (The
+'default' subject is calibrated on Table 3.3's full teleoperation; see
+:mod:`cograsp.scenarios.teleop`.)
 
 Thesis 3.4.2: five healthy right-handed subjects, 3 male and 2 female (subjects 3 and 4), all
 naive to teleoperation.
@@ -171,23 +176,34 @@ class Subject:
 SUBJECTS: dict[str, Subject] = {
     s.name: s
     for s in (
-        # Table 3.3 full teleoperation of the can, 4/10.
-        Subject("default", depth_bias_sigma_m=0.029),
+        # Table 3.3's full-teleoperation row (can 4, bottle 3, tape 9 of 10), grasps from
+        # above (cograsp.scenarios.teleop). Only depth_bias_sigma_m is calibrated, the rest
+        # are the defaults above: maximum binomial likelihood of the row's can and tape
+        # entries over sigma in {0, 5, 10, 15, 20, 29} mm, simulated on seeds of their own
+        # (`cograsp reproduce` seed 1, not the table's seed 0), 40 trials per object at
+        # 0-10 mm: can 13, 16, 16 and tape 27, 21, 18 of 40 (log-likelihood -11.6, -13.3,
+        # -14.5); 20 per object above: can 7, 4, 7, tape 3, 5, 1 of 20. With no per-trial
+        # bias the per-look depth noise and depth_gain leave the operator's closing height
+        # 1-4 cm off, as many as the row's failures need. (The closing threshold 15 mm fits
+        # as well, -11.6, 25 mm worse, -15.8, so it keeps its default.) The bottle entry
+        # does not enter: this hand model cannot grasp the bottle from above at all (see
+        # cograsp.scenarios.teleop), whatever the operator does.
+        Subject("default", depth_bias_sigma_m=0.0),
         # Table 3.4 r = inf: 7/10, male: the most skilled.
         Subject("subject1", correction_gain=0.85, closing_threshold_m=0.015,
-                depth_bias_sigma_m=0.012, motor_noise_k=0.06),
+                depth_bias_sigma_m=0.003, motor_noise_k=0.06),
         # 3/10, male.
         Subject("subject2", correction_gain=0.7, closing_threshold_m=0.022,
-                depth_bias_sigma_m=0.036),
+                depth_bias_sigma_m=0.017),
         # 2/10, female.
         Subject("subject3", stature_m=STATURE_FEMALE_M, correction_gain=0.65,
-                closing_threshold_m=0.025, depth_bias_sigma_m=0.075, reaction_time_s=0.28),
+                closing_threshold_m=0.025, depth_bias_sigma_m=0.025, reaction_time_s=0.28),
         # 3/10, female.
         Subject("subject4", stature_m=STATURE_FEMALE_M, correction_gain=0.7,
-                closing_threshold_m=0.022, depth_bias_sigma_m=0.038),
+                closing_threshold_m=0.022, depth_bias_sigma_m=0.019),
         # 6/10, male.
         Subject("subject5", correction_gain=0.8, closing_threshold_m=0.017,
-                depth_bias_sigma_m=0.013),
+                depth_bias_sigma_m=0.008),
     )
 }
 """The named subjects; Table 3.4 success targets at r = inf in the comments."""
@@ -195,8 +211,10 @@ SUBJECTS: dict[str, Subject] = {
 TABLE_3_4_FULL_TELEOP = {"subject1": 0.7, "subject2": 0.3, "subject3": 0.2, "subject4": 0.3,
                          "subject5": 0.6}
 """Calibration targets: thesis Table 3.4, r = inf (full teleoperation) success rates."""
-TABLE_3_3_FULL_TELEOP_CAN = 0.4
-"""Calibration target of 'default': thesis Table 3.3, full teleoperation, can, 4/10."""
+TABLE_3_3_FULL_TELEOP = {"can": 0.4, "plastic_bottle": 0.3, "tape": 0.9}
+"""Calibration targets of 'default': thesis Table 3.3, full teleoperation (4, 3, 9 of 10)."""
+TABLE_3_3_FULL_TELEOP_CAN = TABLE_3_3_FULL_TELEOP["can"]
+"""Thesis Table 3.3, full teleoperation, can, 4/10 (kept for older callers)."""
 
 
 def subject_names() -> tuple[str, ...]:
