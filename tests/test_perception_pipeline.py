@@ -234,6 +234,29 @@ def test_same_seed_same_result(database: ModelDatabase) -> None:
     np.testing.assert_array_equal(a.objects[0].T_base_object, b.objects[0].T_base_object)
 
 
+def test_table_bounds_are_the_hull_of_all_inliers() -> None:
+    """The table hull, found by qhull from the few inliers that can be hull vertices, is the
+    hull of all of them (same vertices and faces), and keeps the same points over the table."""
+    from scipy.spatial import ConvexHull
+
+    from cograsp.perception.plane import TableBounds, fit_plane_ransac, table_frame, to_table
+
+    rng = np.random.default_rng(10)
+    points = frame([(CAN, pose(0.7, 0.0, 0.0))], rng)
+    plane = fit_plane_ransac(points, rng=0)
+    T = table_frame(plane, points[plane.inliers].mean(axis=0))
+    bounds = TableBounds.from_plane(points, plane, T)
+    chosen = np.flatnonzero(plane.inliers)
+    xy = to_table(points[chosen[:: max(1, len(chosen) // 3000)]], T)[:, :2]
+    full = ConvexHull(xy)
+    np.testing.assert_array_equal(
+        np.unique(bounds.hull_xy, axis=0), np.unique(xy[full.vertices], axis=0)
+    )
+    probe = to_table(points[::7], T)[:, :2]
+    inside = np.all(probe @ full.equations[:, :2].T + full.equations[:, 2] <= 0.0, axis=1)
+    np.testing.assert_array_equal(bounds.contains(probe), inside)
+
+
 def test_no_table_raises(database: ModelDatabase) -> None:
     """Fewer than three points: no table, ObjectNotFound."""
     with pytest.raises(ObjectNotFound):

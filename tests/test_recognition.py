@@ -13,6 +13,7 @@ from cograsp.perception.recognition import (
     ModelDatabase,
     RecognitionConfig,
     recognise,
+    recognise_all,
     sample_spec_surface,
 )
 from shapes import ObjectSpec, Part, box, cylinder
@@ -130,6 +131,61 @@ def test_box_yaw_is_wrapped_into_its_period(database: ModelDatabase) -> None:
     assert match is not None and match.name == "sugar_box"
     assert math.degrees(match.yaw) == pytest.approx(-10.0, abs=3.0)
     assert -math.pi / 2 <= match.yaw < math.pi / 2
+
+
+def test_a_frame_at_once_equals_one_cluster_at_a_time(database: ModelDatabase) -> None:
+    """recognise_all batches a frame's clusters (known and unknown) without changing any
+    answer: the same matches as recognise on each cluster alone."""
+    rng = np.random.default_rng(4)
+    specs = (CRACKER, CAN, BALL, TAPE, SQUARE, WIDE_BOX)
+    clusters = [
+        visible_cluster(
+            s, rng.uniform(-0.2, 0.2), rng.uniform(-0.25, 0.25), rng.uniform(-3, 3), rng
+        )
+        for s in specs
+    ]
+    together = recognise_all(clusters, database, CAMERA)
+    for cluster, match in zip(clusters, together, strict=True):
+        alone = recognise(cluster, database, CAMERA)
+        assert (match is None) == (alone is None)
+        if match is not None and alone is not None:
+            assert match.name == alone.name
+            np.testing.assert_allclose(match.p_table_object, alone.p_table_object, atol=1e-9)
+            assert match.yaw == pytest.approx(alone.yaw, abs=1e-9)
+            assert match.error_m == pytest.approx(alone.error_m, abs=1e-12)
+            assert match.coverage == alone.coverage
+    names = [m.name if m else None for m in together]
+    assert names == ["cracker_box", "can", None, "tape", "square_box", None]
+
+
+def test_closest_samples_are_exact(database: ModelDatabase) -> None:
+    """The ICP's closest model samples (grid guess, certified neighbours, k-d tree for the
+    rest) are the exact ones: the same distances as a k-d tree of each model, near the surface
+    and far from it; beyond a bound, inf."""
+    packed = database._packed  # the batched lookup recognise_all uses
+    rng = np.random.default_rng(5)
+    n = 2000
+    q = np.empty((len(database), n, 3))
+    for j, model in enumerate(database):
+        spread = rng.choice([0.001, 0.003, 0.01, 0.03, 0.1], size=(n, 1))
+        q[j] = (
+            model.points[rng.integers(0, len(model.points), n)] + rng.normal(0, 1, (n, 3)) * spread
+        )
+    lookup = packed.lookup(np.arange(len(database)))
+    idx, dist = packed.closest(q[..., 0] + 1j * q[..., 1], q[..., 2], lookup)
+    _, bounded = packed.closest(q[..., 0] + 1j * q[..., 1], q[..., 2], lookup, bound=0.02)
+    for j, model in enumerate(database):
+        exact = model._tree.query(q[j])[0]
+        np.testing.assert_allclose(dist[j], exact, rtol=0, atol=1e-12)
+        found = np.sqrt(
+            (packed.x[idx[j]] - q[j, :, 0]) ** 2
+            + (packed.y[idx[j]] - q[j, :, 1]) ** 2
+            + (packed.z[idx[j]] - q[j, :, 2]) ** 2
+        )
+        np.testing.assert_allclose(found, exact, rtol=0, atol=1e-12)
+        near = exact < 0.02
+        np.testing.assert_allclose(bounded[j, near], exact[near], rtol=0, atol=1e-12)
+        assert np.all(np.isinf(bounded[j, ~near]) | (bounded[j, ~near] >= 0.02))
 
 
 def test_surface_samples_lie_on_the_parts() -> None:

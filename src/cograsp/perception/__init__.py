@@ -48,6 +48,7 @@ from cograsp.perception.recognition import (
     ObjectModel,
     RecognitionConfig,
     recognise,
+    recognise_all,
     sample_spec_surface,
 )
 
@@ -82,6 +83,7 @@ __all__ = [
     "points_above_plane",
     "ransac_iterations",
     "recognise",
+    "recognise_all",
     "sample_spec_surface",
     "table_frame",
     "to_table",

@@ -28,7 +28,7 @@ from cograsp.perception.plane import (
     table_frame,
     to_table,
 )
-from cograsp.perception.recognition import ModelDatabase, RecognitionConfig, recognise
+from cograsp.perception.recognition import ModelDatabase, RecognitionConfig, recognise_all
 
 __all__ = [
     "PerceptionConfig",
@@ -153,6 +153,9 @@ def perceive(
         points = points[:: -(-len(points) // config.max_points)]
 
     t0 = time.perf_counter()
+    # one copy into row-major order: every later full-cloud pass (plane scoring and checks,
+    # heights, gathers) runs several times faster than on a strided view such as a decimation
+    points = np.ascontiguousarray(points)
     plane = fit_plane_ransac(points, rng=rng, config=config.ransac)
     x_hint = T_base_camera[:3, :3].T @ np.array([1.0, 0.0, 0.0])  # base x in the camera frame
     T_camera_table = table_frame(
@@ -163,9 +166,10 @@ def perceive(
     bounds = TableBounds.from_plane(points, plane, T_camera_table)
     heights = plane.signed_distance(points)
     candidates = np.flatnonzero((heights > config.min_height_m) & (heights < config.max_height_m))
+    above = points[candidates]
     if keep is not None:
-        candidates = candidates[keep(points[candidates])]
-    p_table = to_table(points[candidates], T_camera_table)
+        above = above[keep(above)]
+    p_table = to_table(above, T_camera_table)
     p_table = p_table[bounds.contains(p_table[:, :2], config.bounds_margin_m)]
     t2 = time.perf_counter()
 
@@ -176,8 +180,8 @@ def perceive(
     T_base_table = T_base_camera @ T_camera_table
     objects: list[tuple[float, RecognisedObject]] = []
     unknown: list[Cluster] = []
-    for cluster in clusters:
-        match = recognise(cluster, database, p_table_camera, config.recognition)
+    matches = recognise_all(clusters, database, p_table_camera, config.recognition)
+    for cluster, match in zip(clusters, matches, strict=True):
         if match is None:
             unknown.append(cluster)
             continue

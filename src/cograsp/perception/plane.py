@@ -164,7 +164,9 @@ def fit_plane_ransac(
     while drawn < k_needed:
         idx = rng.integers(0, len(sample), size=(config.batch, PLANE_SAMPLE_SIZE))
         normals, offsets = _plane_through(sample[idx[:, 0]], sample[idx[:, 1]], sample[idx[:, 2]])
-        counts = (np.abs(sample @ normals.T + offsets) < config.threshold_m).sum(axis=0)
+        dist = normals @ sample.T  # (batch, score_points): counted along contiguous rows
+        dist += offsets[:, None]
+        counts = np.count_nonzero(np.abs(dist, out=dist) < config.threshold_m, axis=1)
         counts[~normals.any(axis=1)] = -1
         drawn += config.batch
         i = int(np.argmax(counts))
@@ -239,6 +241,7 @@ class TableBounds:
         chosen = np.flatnonzero(plane.inliers)
         chosen = chosen[:: max(1, len(chosen) // max_points)]
         xy = to_table(np.asarray(points)[chosen], T_points_table)[:, :2]
+        xy = xy[_maybe_on_hull(xy)]  # the same hull, from far fewer points
         try:
             hull = ConvexHull(xy)
         except (QhullError, ValueError) as exc:
@@ -249,6 +252,36 @@ class TableBounds:
         """(N,) whether table-frame points (N, 2) lie inside the hull shrunk by ``margin_m``."""
         xy = np.asarray(xy)
         return np.all(xy @ self.equations[:, :2].T + self.equations[:, 2] <= -margin_m, axis=1)
+
+
+HULL_DIRECTIONS = 16  # extreme points kept by _maybe_on_hull, every 360/16 deg
+
+
+def _maybe_on_hull(xy: FloatArray) -> BoolArray:
+    """(N,) mask of the 2D points (N, 2) that can be convex-hull vertices (Akl-Toussaint).
+
+    The extreme points along HULL_DIRECTIONS directions span a polygon inside the hull; a point
+    strictly inside that polygon is no hull vertex, so the hull of the others is the same hull,
+    found by qhull from tens instead of thousands of points.
+    """
+    angles = np.arange(HULL_DIRECTIONS) * (2.0 * np.pi / HULL_DIRECTIONS)
+    xy_t = np.ascontiguousarray(xy.T)  # (2, N): the reductions below run along rows
+    extreme = np.argmax(np.column_stack((np.cos(angles), np.sin(angles))) @ xy_t, axis=1)
+    _, first = np.unique(extreme, return_index=True)
+    extreme = extreme[np.sort(first)]  # counter-clockwise: in order of the direction angle
+    poly = xy[extreme]
+    edge = np.roll(poly, -1, axis=0) - poly
+    turn = edge[:, 0] * np.roll(edge[:, 1], -1) - edge[:, 1] * np.roll(edge[:, 0], -1)
+    if len(poly) < 3 or np.any(turn <= 0.0):  # degenerate (ties, collinear): keep everything
+        return np.ones(len(xy), dtype=bool)
+    # cross(edge, p - vertex) = p . (-edge_y, edge_x) + cross(vertex, edge) > 0 for all edges:
+    # strictly left of every edge, i.e. inside (with a margin for rounding)
+    left = np.column_stack((-edge[:, 1], edge[:, 0])) @ xy_t
+    left += (poly[:, 0] * edge[:, 1] - poly[:, 1] * edge[:, 0])[:, None]
+    scale = float(np.abs(poly).max()) + 1.0
+    keep = left.min(axis=0) <= 1e-9 * scale * scale
+    keep[extreme] = True
+    return keep
 
 
 def to_table(points: FloatArray, T_points_table: FloatArray) -> FloatArray:

@@ -18,10 +18,15 @@ near it. This rejects a small unknown object that fits inside a large model.
 
 Search. Per model, ICP starts from several yaws (one per ``yaw_step`` within the model's
 symmetry period), each placed so that the model's expected visible centroid lands on the
-cluster's centroid; all starts iterate together (vectorised), with closest points looked up
-in a precomputed nearest-point voxel grid. The best start is then polished by Gauss-Newton on
-the distance to the surface with exact k-d tree closest points (point to plane over a face,
-point to point beyond its edges).
+cluster's centroid. All (cluster, model, start) hypotheses of a frame iterate together
+(:func:`recognise_all`): the coarse point-to-point phase with closest points from a
+precomputed nearest-sample voxel grid, then, for each (cluster, model) pair's best start,
+Gauss-Newton on the distance to the surface (point to plane over a face, point to line along
+an edge, point to point beyond) with exact closest points, and the exact eq. 2.17 error.
+Exact closest points come mostly from the grid as well: its guess's nearest neighbours hold
+the exact closest sample whenever a distance bound says so (:meth:`_PackedModels.closest`),
+and only the few other points (far off the surface) go to a k-d tree. On the table plane,
+points are complex numbers ``x + i y``, so that the rotation of T_2D is ``exp(i theta)``.
 
 Symmetry. A model's yaw period is found from its surface samples: rotationally symmetric
 objects (cans, bottles) have an undefined yaw, reported as 0 with ``yaw_period == 0``;
@@ -52,14 +57,16 @@ __all__ = [
     "PartLike",
     "RecognitionConfig",
     "recognise",
+    "recognise_all",
     "footprint_extent",
     "sample_spec_surface",
 ]
 
 FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]  # planar points x + i y
 
 DEFAULT_SPACING_M = 0.004  # model surface sample spacing; below the Kinect's ~2 mm pixel at 1 m x2
-GRID_CELL_M = 0.004  # nearest-point lookup grid for the coarse ICP phase
+GRID_CELL_M = 0.004  # nearest-sample lookup grid (coarse phase; the guess of exact lookups)
 GRID_MARGIN_M = 0.06  # grid reaches this far beyond the model (coarse starts are off by ~r)
 # Coarse (grid) error this many times the acceptance threshold rejects a model early; the grid
 # overestimates distances by at most a cell diagonal (7 mm), so this never drops a true match.
@@ -71,6 +78,16 @@ EXTENT_TRIM = 0.01
 SYMMETRY_ORDERS = (12, 8, 6, 5, 4, 3, 2)  # n-fold yaw symmetries looked for (a 12-box ring: 12)
 EXTENT_DIRECTIONS = 16  # footprint widths are measured every 180/16 deg
 COVERAGE_SAMPLES = 1000  # model samples tested for coverage (about half face the camera)
+# Cluster points (a strided subsample of at least this many) coverage looks for near them:
+# still ~3.5 mm apart on a Kinect cluster, well inside the 1 cm coverage tolerance.
+COVERAGE_CLUSTER_POINTS = 1000
+# Nearest samples kept per model sample (itself included) as the closest-point candidates of
+# a grid guess: on a face's square lattice all within 2.2 spacings (9 mm), enough to certify
+# the exact closest sample for points within ~2 mm of the surface (_PackedModels.closest).
+NEIGHBOURS = 17
+# Models sit this far apart [m] in the all-models k-d tree, so that one query serves points of
+# hypotheses against different models (a cluster point is never that far from its model).
+MODEL_SEPARATION_M = 100.0
 PART_KINDS = ("box", "cylinder", "sphere", "capsule", "ellipsoid")
 
 
@@ -284,12 +301,20 @@ def footprint_extent(xy: FloatArray, trim: float = 0.0) -> FloatArray:
     inside the footprint and span it), which makes a cheap gate before ICP.
     """
     angles = np.arange(EXTENT_DIRECTIONS) * (np.pi / EXTENT_DIRECTIONS)
-    proj = np.asarray(xy, dtype=np.float64) @ np.stack((np.cos(angles), np.sin(angles)))
+    xy = np.asarray(xy, dtype=np.float64)
+    proj = np.column_stack((np.cos(angles), np.sin(angles))) @ xy.T  # (directions, N)
     if trim <= 0.0:
-        widths = proj.max(axis=0) - proj.min(axis=0)
-    else:
-        lo, hi = np.quantile(proj, [trim, 1.0 - trim], axis=0)
-        widths = (hi - lo) / (1.0 - 2.0 * trim)  # unbiased for a uniform spread
+        widths = proj.max(axis=1) - proj.min(axis=1)
+    else:  # the trim and 1 - trim quantiles (numpy's default, linear interpolation)
+        ranked = np.sort(proj, axis=1)  # faster than np.quantile's multi-rank partition
+        last = ranked.shape[1] - 1
+
+        def quantile(a: float) -> FloatArray:
+            r = math.floor(a * last)
+            lo, hi = ranked[:, r], ranked[:, min(r + 1, last)]
+            return lo + (a * last - r) * (hi - lo)
+
+        widths = (quantile(1.0 - trim) - quantile(trim)) / (1.0 - 2.0 * trim)  # unbiased, uniform
     return np.array([widths.max(), widths.min()])
 
 
@@ -331,6 +356,8 @@ class ObjectModel:
     extent: FloatArray
     _tree: cKDTree = field(repr=False)
     _edge_dir: FloatArray = field(repr=False)
+    _neighbours: NDArray[np.int32] = field(repr=False)
+    _neighbour_reach: FloatArray = field(repr=False)
     _grid_origin: FloatArray = field(repr=False)
     _grid_index: NDArray[np.int32] = field(repr=False)
     _grid_max: NDArray[np.intp] = field(init=False, repr=False)
@@ -360,6 +387,14 @@ class ObjectModel:
         )
         grid_index = owner[tuple(nearest_cell)].astype(np.int32)
         tree = cKDTree(points)
+        k = min(NEIGHBOURS, len(points))
+        reach, neighbours = (a.reshape(len(points), k) for a in tree.query(points, k=k))
+        reach = reach[:, -1]  # every sample nearer than this is a neighbour (column 0: itself)
+        if k < NEIGHBOURS:  # a tiny model: all samples are neighbours, pad with the first
+            neighbours = np.concatenate(
+                (neighbours, np.repeat(neighbours[:, :1], NEIGHBOURS - k, axis=1)), axis=1
+            )
+            reach = np.full(len(points), np.inf)
         return cls(
             name=spec.name,
             height=float(spec.height),
@@ -371,6 +406,8 @@ class ObjectModel:
             extent=footprint_extent(points[:, :2]),
             _tree=tree,
             _edge_dir=_crease_directions(points, normals, tree, spacing_m),
+            _neighbours=neighbours.astype(np.int32),
+            _neighbour_reach=reach,
             _grid_origin=origin,
             _grid_index=grid_index,
         )
@@ -394,15 +431,189 @@ class ObjectModel:
 
 
 @dataclass(frozen=True, eq=False)
+class _Lookup:
+    """Grid constants of a batch of K hypotheses, each against one model, shaped to broadcast
+    against (K, N) point arrays: origin (3, K, 1) [m], top (3, K, 1) last cell index, strides
+    (3, K, 1), offset (K, 1) of the model's grid in the packed grid; spacing2 (K, 1) [m^2]."""
+
+    model: NDArray[np.intp]
+    origin: FloatArray
+    top: NDArray[np.intp]
+    strides: NDArray[np.intp]
+    offset: NDArray[np.intp]
+    spacing2: FloatArray
+
+
+@dataclass(frozen=True, eq=False)
+class _PackedModels:
+    """Every model's closest-point structures concatenated, for lookups batched over models.
+
+    A batch of ICP hypotheses mixes models (and clusters); one vectorised lookup serves them all
+    when samples carry global indices: model ``j``'s samples are entries
+    ``point_offset[j] : point_offset[j + 1]`` of the per-sample arrays, and its raveled
+    nearest-sample grid starts at ``grid_offset[j]`` of grid. Planar quantities are complex,
+    ``x + i y`` (a rotation by theta is a product with ``exp(i theta)``).
+
+    x, y, z: (S,) [m] samples; xy: (S,) complex the same. normal_xy (S,) complex, normal_z
+    (S,): unit normals. edge_xy, edge_z: unit edge directions, 0 off edges; on_edge: (S,).
+    neighbours: (S, NEIGHBOURS) global indices of each sample's nearest samples, itself first;
+    reach: (S,) [m] distance to the last of them. grid: (G,) global sample indices (int32,
+    as neighbours: half the memory of intp, and the lookups are cache-bound).
+    grid_offset, point_offset: (n,). grid_origin: (n, 3) [m]. grid_top, grid_strides: (n, 3)
+    last cell index and raveling stride per axis. spacing, height: (n,) [m]. extent: (n, 2)
+    [m]. tree: a k-d tree of all samples, model j's shifted by j MODEL_SEPARATION_M along x.
+    coverage_samples: per model, the global indices of a fixed subsample of about
+    COVERAGE_SAMPLES samples (every k-th) on which coverage is measured.
+    """
+
+    x: FloatArray
+    y: FloatArray
+    z: FloatArray
+    xy: NDArray[np.complex128]
+    normal_xy: NDArray[np.complex128]
+    normal_z: FloatArray
+    edge_xy: NDArray[np.complex128]
+    edge_z: FloatArray
+    on_edge: NDArray[np.bool_]
+    neighbours: NDArray[np.int32]
+    reach: FloatArray
+    grid: NDArray[np.int32]
+    grid_offset: NDArray[np.intp]
+    point_offset: NDArray[np.intp]
+    grid_origin: FloatArray
+    grid_top: NDArray[np.intp]
+    grid_strides: NDArray[np.intp]
+    spacing: FloatArray
+    height: FloatArray
+    extent: FloatArray
+    tree: cKDTree
+    coverage_samples: tuple[NDArray[np.intp], ...]
+
+    @classmethod
+    def of(cls, models: Sequence[ObjectModel]) -> _PackedModels:
+        """Pack the models (built once, with the database)."""
+        sizes = [len(m.points) for m in models]
+        point_offset = np.cumsum([0, *sizes])[:-1].astype(np.intp)
+        grid_offset = np.cumsum([0] + [m._grid_index.size for m in models])[:-1].astype(np.intp)
+
+        def cat(arrays: Iterable[NDArray], width: int = 3) -> NDArray:
+            arrays = list(arrays)
+            return np.concatenate(arrays) if arrays else np.zeros((0, width))
+
+        p = cat(m.points for m in models)
+        n = cat(m.normals for m in models)
+        e = cat(m._edge_dir for m in models)
+        return cls(
+            x=p[:, 0].copy(),
+            y=p[:, 1].copy(),
+            z=p[:, 2].copy(),
+            xy=p[:, 0] + 1j * p[:, 1],
+            normal_xy=n[:, 0] + 1j * n[:, 1],
+            normal_z=n[:, 2].copy(),
+            edge_xy=e[:, 0] + 1j * e[:, 1],
+            edge_z=e[:, 2].copy(),
+            on_edge=np.any(e != 0.0, axis=1),
+            neighbours=cat(
+                (m._neighbours + off for m, off in zip(models, point_offset, strict=True)),
+                NEIGHBOURS,
+            ).astype(np.int32),
+            reach=cat((m._neighbour_reach for m in models), 0).ravel(),
+            grid=cat(
+                (m._grid_index.ravel() + off for m, off in zip(models, point_offset, strict=True)),
+                0,
+            )
+            .ravel()
+            .astype(np.int32),
+            grid_offset=grid_offset,
+            point_offset=point_offset,
+            grid_origin=np.array([m._grid_origin for m in models]).reshape(-1, 3),
+            grid_top=np.array([m._grid_max for m in models], dtype=np.intp).reshape(-1, 3),
+            grid_strides=np.array([m._grid_strides for m in models], dtype=np.intp).reshape(-1, 3),
+            spacing=np.array([m.spacing_m for m in models]),
+            height=np.array([m.height for m in models]),
+            extent=np.array([m.extent for m in models]).reshape(-1, 2),
+            tree=cKDTree(
+                p + np.repeat(np.arange(len(models)), sizes)[:, None] * [MODEL_SEPARATION_M, 0, 0]
+            ),
+            coverage_samples=tuple(
+                off + np.arange(0, size, max(1, size // COVERAGE_SAMPLES))
+                for off, size in zip(point_offset, sizes, strict=True)
+            ),
+        )
+
+    def lookup(self, model: NDArray[np.intp]) -> _Lookup:
+        """The grid constants of hypotheses against ``model`` (K,) (model indices)."""
+        return _Lookup(
+            model=model,
+            origin=self.grid_origin[model].T[:, :, None],
+            top=self.grid_top[model].T[:, :, None],
+            strides=self.grid_strides[model].T[:, :, None],
+            offset=self.grid_offset[model, None],
+            spacing2=self.spacing[model, None] ** 2,
+        )
+
+    def grid_guess(self, qxy: ComplexArray, qz: FloatArray, lk: _Lookup) -> NDArray[np.int32]:
+        """(K, N) global index of the sample nearest to the grid cell of each point
+        (``qxy`` (K, N) complex, ``qz`` (K, N) [m], object frames): off the exact closest
+        sample by at most a cell diagonal (7 mm)."""
+        i = ((np.stack((qxy.real, qxy.imag, qz)) - lk.origin) * (1.0 / GRID_CELL_M)).astype(np.intp)
+        np.clip(i, 0, lk.top, out=i)
+        i *= lk.strides
+        return np.take(self.grid, i.sum(axis=0) + lk.offset)
+
+    def closest(
+        self,
+        qxy: ComplexArray,
+        qz: FloatArray,
+        lk: _Lookup,
+        bound: float = np.inf,
+        guess: NDArray[np.int32] | None = None,
+    ) -> tuple[NDArray[np.int32], FloatArray]:
+        """Exact closest sample to each point (as :meth:`grid_guess`) that has one within
+        ``bound`` [m]: (K, N) global indices and (K, N) distances [m]; a point with none gets
+        distance inf (and an approximate closest sample).
+
+        Mostly without the k-d tree: the best s of the NEIGHBOURS of the grid's guess g is
+        the exact closest sample whenever ``|q - s| + |q - g| < reach(g)``: the exact one lies
+        within |q - s| of q, so within that sum of g, so among g's neighbours. That certifies
+        ~98 % of the points of a fitted cluster; the rest (far off the surface, whose searches
+        ``bound`` keeps short) are looked up in the k-d tree. ``guess`` (K, N) replaces the
+        grid's: the closest samples of a nearby pose, as in the next Gauss-Newton step, are
+        better guesses.
+        """
+        shape = qz.shape
+        guess = (self.grid_guess(qxy, qz, lk) if guess is None else guess).ravel()
+        x, y, z = qxy.real.reshape(-1, 1), qxy.imag.reshape(-1, 1), qz.reshape(-1, 1)
+        candidates = np.take(self.neighbours, guess, axis=0)  # (P, NEIGHBOURS), guess first
+        dx = np.take(self.x, candidates) - x
+        dy = np.take(self.y, candidates) - y
+        dz = np.take(self.z, candidates) - z
+        dist2 = dx * dx + dy * dy + dz * dz
+        best = np.arange(len(guess)) * NEIGHBOURS + np.argmin(dist2, axis=1)
+        idx, d = np.take(candidates, best), np.sqrt(np.take(dist2, best))
+        unsure = np.flatnonzero(d + np.sqrt(dist2[:, 0]) >= np.take(self.reach, guess))
+        if len(unsure):  # one query of the all-models tree, each point shifted to its model
+            shift = lk.model[unsure // shape[1]] * MODEL_SEPARATION_M
+            q = np.column_stack((x[unsure, 0] + shift, y[unsure, 0], z[unsure, 0]))
+            d_tree, i_tree = self.tree.query(q, distance_upper_bound=bound)
+            found = np.isfinite(d_tree)
+            idx[unsure[found]] = i_tree[found]
+            d[unsure] = d_tree
+        return idx.reshape(shape), d.reshape(shape)
+
+
+@dataclass(frozen=True, eq=False)
 class ModelDatabase:
     """The known objects, by name."""
 
     models: tuple[ObjectModel, ...]
+    _packed: _PackedModels = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         names = [m.name for m in self.models]
         if len(set(names)) != len(names):
             raise ConfigError(f"model names must be unique, got {names}")
+        object.__setattr__(self, "_packed", _PackedModels.of(self.models))
 
     @classmethod
     def from_specs(
@@ -455,7 +666,7 @@ class RecognitionConfig:
     min_height_m: points below this height were cut with the table; so are model points.
     yaw_step_deg: spacing of the ICP starting yaws within a model's symmetry period.
     coarse_iterations / fine_iterations: point-to-point iterations (grid) for all starts /
-        Gauss-Newton distance iterations (exact k-d tree) for the best one.
+        Gauss-Newton distance iterations for the best start of each model.
     max_points / coarse_points: cluster points used by the fine / coarse ICP phases (strided
         subsamples).
     trim_coarse_m / trim_fine_m: correspondences farther than this are ignored in the fit.
@@ -525,165 +736,395 @@ def _wrap(yaw: float, period: float) -> float:
     return float((yaw + period / 2) % period - period / 2)
 
 
-def _visible(
-    points: FloatArray,
-    normals: FloatArray,
-    camera: FloatArray,
-    config: RecognitionConfig,
-) -> NDArray[np.bool_]:
-    """Model samples the camera should see (normal facing it, not too oblique, above the cut)."""
-    ray = camera - points
-    cos = np.einsum("ij,ij->i", normals, ray) / np.linalg.norm(ray, axis=1)
-    return (cos > math.cos(math.radians(config.max_incidence_deg))) & (
-        points[:, 2] > config.min_height_m + 0.005
-    )
+def _object_points(c_xy: ComplexArray, yaw: FloatArray, o: ComplexArray) -> ComplexArray:
+    """Table-frame cluster points c_xy (K, N) (complex ``x + i y``) -> the K hypothesised
+    object frames: ``q = exp(-i yaw) (c - o)``, the thesis' T_2D (eq. 2.16) inverted; heights
+    are unchanged. yaw: (K,) [rad]; o: (K,) complex [m], the object origin on the table."""
+    return (c_xy - o[:, None]) * np.exp(-1j * yaw)[:, None]
 
 
-def _procrustes_2d(q: FloatArray, m: FloatArray, w: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Batched weighted 2D rigid fit ``m ~ R(dtheta) q + t`` (point to point).
+def _pose_after(
+    yaw: FloatArray, o: ComplexArray, theta: FloatArray, shift: ComplexArray
+) -> tuple[FloatArray, ComplexArray]:
+    """The pose whose object points are ``exp(i theta) q + shift`` for the object points q of
+    pose (yaw, o): yaw - theta (K,) [rad] and ``o - exp(i (yaw - theta)) shift`` (K,)."""
+    yaw_new = yaw - theta
+    return yaw_new, o - np.exp(1j * yaw_new) * shift
 
-    q, m: (K, N, 2); w: (K, N) weights. Returns dtheta (K,) [rad], t (K, 2) [m].
+
+def _procrustes_2d(
+    q: ComplexArray, m: ComplexArray, w: FloatArray
+) -> tuple[FloatArray, ComplexArray, ComplexArray]:
+    """Batched weighted 2D rigid fit ``m ~ exp(i dtheta) q + t`` (point to point, closed form).
+
+    q, m: (K, N) complex [m]; w: (K, N) weights. With the weighted centroids qb, mb,
+    ``dtheta = arg sum w conj(q - qb) (m - mb)`` maximises ``sum w (m - mb) . R (q - qb)``.
+    Returns dtheta (K,) [rad], ``exp(i dtheta)`` (K,) and t (K,) complex [m].
     """
-    W = np.maximum(w.sum(axis=1), 1e-12)[:, None]
-    qb = np.einsum("kn,kni->ki", w, q) / W
-    mb = np.einsum("kn,kni->ki", w, m) / W
-    S = np.einsum("kn,kni,knj->kij", w, q - qb[:, None], m - mb[:, None])
-    dtheta = np.arctan2(S[:, 0, 1] - S[:, 1, 0], S[:, 0, 0] + S[:, 1, 1])
-    t = mb - np.einsum("kij,kj->ki", _rotz(dtheta), qb)
-    return dtheta, t
+    W = np.maximum(w.sum(axis=1), 1e-12)
+    wq = w * q
+    qb, mb = wq.sum(axis=1) / W, (w * m).sum(axis=1) / W
+    dtheta = np.angle((wq.conj() * m).sum(axis=1) - W * qb.conj() * mb)
+    rot = np.exp(1j * dtheta)
+    return dtheta, rot, mb - rot * qb
 
 
-def _to_object(c: FloatArray, yaw: FloatArray, o: FloatArray) -> FloatArray:
-    """Cluster points c (N, 3) in the table frame -> (K, N, 3) in K hypothesised object frames:
-    ``q = R(-yaw) (c_xy - o)``, z unchanged (the thesis' T_2D, eq. 2.16)."""
-    K, N = len(yaw), len(c)
-    q = np.empty((K, N, 3))
-    q[..., :2] = np.einsum("kij,knj->kni", _rotz(-yaw), c[None, :, :2] - o[:, None, :])
-    q[..., 2] = c[None, :, 2]
-    return q
-
-
-def _compose(
-    yaw: FloatArray, o: FloatArray, dtheta: FloatArray, t: FloatArray
-) -> tuple[FloatArray, FloatArray]:
-    """Apply an object-frame increment q' = R(dtheta) q + t to the pose (yaw, o)."""
-    yaw_new = yaw - dtheta
-    return yaw_new, o - np.einsum("kij,kj->ki", _rotz(yaw_new), t)
+def _trimmed_weights(dist: FloatArray, w0: FloatArray, trim: float) -> FloatArray:
+    """(K, N) weights: ``w0`` (1 for real points, 0 for padding) where dist < trim; all of
+    ``w0`` for a hypothesis that keeps fewer than 3 points (nothing to fit otherwise)."""
+    w = np.where(dist < trim, w0, 0.0)
+    few = w.sum(axis=1) < 3
+    if few.any():
+        w[few] = w0[few]
+    return w
 
 
 def _point_to_point_step(
-    model: ObjectModel, c: FloatArray, yaw: FloatArray, o: FloatArray, trim: float
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """One ICP iteration (grid closest points) for K poses -> yaw, o, distances (K, N)."""
-    q = _to_object(c, yaw, o)
-    K, N, _ = q.shape
-    m = model.points[model.nearest_index(q.reshape(-1, 3))].reshape(K, N, 3)
-    dist = np.linalg.norm(m - q, axis=2)
-    w = (dist < trim).astype(np.float64)
-    w[w.sum(axis=1) < 3] = 1.0
-    dtheta, t = _procrustes_2d(q[..., :2], m[..., :2], w)
-    yaw, o = _compose(yaw, o, dtheta, t)
-    return yaw, o, dist
+    packed: _PackedModels,
+    lk: _Lookup,
+    qxy: ComplexArray,
+    qz: FloatArray,
+    w0: FloatArray,
+    trim: float,
+) -> tuple[FloatArray, ComplexArray, ComplexArray, FloatArray]:
+    """One ICP iteration (grid closest points, eq. 2.16-2.17) for K hypotheses.
+
+    qxy (K, N) complex, qz (K, N): cluster points in each hypothesis' object frame [m]; w0:
+    (K, N) 1 for real points, 0 for padding. Returns the increment (dtheta, exp(i dtheta), t)
+    of :func:`_procrustes_2d` and the closest-point distances (K, N) [m] before it.
+    """
+    idx = packed.grid_guess(qxy, qz, lk)
+    d_xy = np.take(packed.xy, idx) - qxy
+    d_z = np.take(packed.z, idx) - qz
+    dist = np.sqrt((d_xy * d_xy.conj()).real + d_z * d_z)
+    dtheta, rot, t = _procrustes_2d(qxy, qxy + d_xy, _trimmed_weights(dist, w0, trim))
+    return dtheta, rot, t, dist
 
 
 def _distance_gauss_newton_step(
-    model: ObjectModel, c: FloatArray, yaw: FloatArray, o: FloatArray, trim: float
-) -> tuple[FloatArray, FloatArray]:
-    """One Gauss-Newton step on the distance to the model surface, for one pose (K = 1).
+    packed: _PackedModels,
+    lk: _Lookup,
+    qxy: ComplexArray,
+    qz: FloatArray,
+    w0: FloatArray,
+    trim: float,
+    guess: NDArray[np.int32] | None = None,
+) -> tuple[FloatArray, ComplexArray, ComplexArray, NDArray[np.int32]]:
+    """One Gauss-Newton step on the distance to the model surface, for K hypotheses at once
+    (arguments as :func:`_point_to_point_step`, ``guess`` as :meth:`_PackedModels.closest`);
+    returns the increment (dtheta, exp(i dtheta), t) to apply as ``q' = exp(i dtheta) q + t``
+    and the closest samples (K, N) it used.
 
-    With the exact closest sample m_i, residual ``r_i = u_i . (q_i - m_i)`` where u_i is the
-    sample's normal when m_i lies inside a face (point to plane: sub-millimetre although the
-    samples are ``spacing_m`` apart), the direction to the edge line when m_i lies on an edge
-    (point to line: what stops a box sliding along its one visible face, without the cogging
-    of point-to-point matches along the edge), and the direction to m_i when q_i is far off
-    m_i's face. Linearised in
-    (dtheta, t_x, t_y); damped for the directions a symmetric object leaves free.
+    With the exact closest sample m_i (:meth:`_PackedModels.closest`), residual
+    ``r_i = u_i . (q_i - m_i)`` where u_i is the sample's normal when m_i lies inside a face
+    (point to plane: sub-millimetre although the samples are ``spacing_m`` apart), the
+    direction to the edge line when m_i lies on an edge (point to line: what stops a box
+    sliding along its one visible face, without the cogging of point-to-point matches along the
+    edge), and the direction to m_i when q_i is far off m_i's face. Linearised in
+    (dtheta, t_x, t_y); damped for the directions a symmetric object leaves free. Points with
+    no sample within ``trim`` are left out of the fit, so their closest samples are not looked
+    up exactly (they are only used by a hopeless hypothesis keeping fewer than 3 points).
     """
-    q = _to_object(c, yaw, o)[0]
-    idx = model._tree.query(q)[1]
-    r = q - model.points[idx]
-    dist = np.linalg.norm(r, axis=1)
-    u = model.normals[idx].copy()
-    along = np.einsum("ij,ij->i", u, r)
-    off_face = np.linalg.norm(r - along[:, None] * u, axis=1) > model.spacing_m
-    u[off_face] = r[off_face]  # far off the face: point to point
-    e = model._edge_dir[idx]
-    on_edge = np.any(e != 0.0, axis=1)
-    r_edge = r[on_edge] - np.einsum("ij,ij->i", r[on_edge], e[on_edge])[:, None] * e[on_edge]
-    u[on_edge] = r_edge  # on an edge: point to line, free along the edge
-    norm = np.linalg.norm(u, axis=1)
+    idx, dist = packed.closest(qxy, qz, lk, bound=trim, guess=guess)
+    r_xy, r_z = qxy - np.take(packed.xy, idx), qz - np.take(packed.z, idx)
+    n_xy, n_z = np.take(packed.normal_xy, idx), np.take(packed.normal_z, idx)
+    along = (n_xy.conj() * r_xy).real + n_z * r_z
+    off_face = dist * dist - along * along > lk.spacing2  # |r - (n . r) n| > spacing
+    e_xy, e_z = np.take(packed.edge_xy, idx), np.take(packed.edge_z, idx)
+    r_e = (e_xy.conj() * r_xy).real + e_z * r_z
+    # off an edge (e = 0) this is r itself: point to point; on one, point to line
+    to_point = off_face | np.take(packed.on_edge, idx)
+    u_xy = np.where(to_point, r_xy - r_e * e_xy, n_xy)
+    u_z = np.where(to_point, r_z - r_e * e_z, n_z)
+    norm = np.sqrt((u_xy * u_xy.conj()).real + u_z * u_z)
     degenerate = norm < 1e-9
-    u[degenerate] = model.normals[idx[degenerate]]
-    norm[degenerate] = 1.0
-    n = u / norm[:, None]
-    w = (dist < trim).astype(np.float64)
-    if w.sum() < 3:
-        w[:] = 1.0
-    A = np.column_stack((n[:, 1] * q[:, 0] - n[:, 0] * q[:, 1], n[:, 0], n[:, 1]))
-    b = -np.einsum("ij,ij->i", n, r)
-    AtW = A.T * w
-    x = np.linalg.solve(AtW @ A + 1e-6 * w.sum() * np.eye(3), AtW @ b)
-    return _compose(yaw, o, x[:1], x[None, 1:])
+    if degenerate.any():
+        u_xy[degenerate], u_z[degenerate] = n_xy[degenerate], n_z[degenerate]
+        norm[degenerate] = 1.0
+    u_xy, u_z = u_xy / norm, u_z / norm
+    w = _trimmed_weights(dist, w0, trim)
+    # residual u . (q - m) and its derivatives at 0 in (dtheta, t_x, t_y), q' = e^(i dtheta) q + t
+    u_q = u_xy.conj() * qxy
+    A = np.stack((-u_q.imag, u_xy.real, u_xy.imag), axis=1)  # (K, 3, N)
+    b = -((u_xy.conj() * r_xy).real + u_z * r_z)
+    Aw = A * w[:, None, :]
+    H = Aw @ A.transpose(0, 2, 1) + (1e-6 * w.sum(axis=1))[:, None, None] * np.eye(3)
+    x = np.linalg.solve(H, Aw @ b[:, :, None])[:, :, 0]
+    return x[:, 0], np.exp(1j * x[:, 0]), x[:, 1] + 1j * x[:, 2], idx
 
 
-def _fit_model(
-    model: ObjectModel, c: FloatArray, camera: FloatArray, config: RecognitionConfig
-) -> tuple[float, FloatArray, float]:
-    """Best (yaw, o_xy, eq. 2.17 error) of a model to cluster points c (N, 3), table frame."""
+def _starts(
+    model: ObjectModel, centroid: FloatArray, camera: FloatArray, config: RecognitionConfig
+) -> tuple[FloatArray, ComplexArray]:
+    """ICP starting poses of a model for a cluster: yaw (S,) [rad], o (S,) complex [m].
+
+    One start per ``yaw_step_deg`` within the model's symmetry period (one for a rotationally
+    symmetric model: more would be the same start), each placed where the model's expected
+    visible centroid falls on the cluster's centroid (2,) [m]; the camera direction per start
+    is taken with the object origin at the cluster centroid (orthographic: one viewing
+    direction per start).
+    """
     period = model.yaw_period if model.yaw_defined else 2 * math.pi
     n_starts = 1
     if model.yaw_defined:
         n_starts = max(1, round(period / math.radians(config.yaw_step_deg)))
     yaw = np.arange(n_starts) * (period / n_starts)
-    centroid = c[:, :2].mean(axis=0)
-    # Start where the model's expected visible centroid falls on the cluster's centroid; the
-    # camera direction per start is taken with the object origin at the cluster centroid.
-    # (orthographic: one viewing direction per start).
     view = np.empty((n_starts, 3))
     view[:, :2] = np.einsum("kij,j->ki", _rotz(-yaw), camera[:2] - centroid)
     view[:, 2] = camera[2] - model.height / 2
     view /= np.linalg.norm(view, axis=1, keepdims=True)
-    vis = (model.normals @ view.T > math.cos(math.radians(config.max_incidence_deg))) & (
-        model.points[:, 2:3] > config.min_height_m
-    )  # (M, K)
-    counts = np.maximum(vis.sum(axis=0), 1)[:, None]
-    v = (vis.T.astype(np.float64) @ model.points[:, :2]) / counts
-    o = centroid - np.einsum("kij,kj->ki", _rotz(yaw), v)
-    coarse = c[:: max(1, len(c) // config.coarse_points)]
-    dist = np.zeros((n_starts, 1))
-    for _ in range(config.coarse_iterations):
-        yaw, o, dist = _point_to_point_step(model, coarse, yaw, o, config.trim_coarse_m)
-    coarse_error = dist.mean(axis=1)
-    best = int(np.argmin(coarse_error))
-    if coarse_error[best] > COARSE_REJECT_FACTOR * config.max_error_m:
-        return float(yaw[best]), o[best], float(coarse_error[best])  # hopeless: skip the polish
-    yaw_b, o_b = yaw[best : best + 1], o[best : best + 1]
-    for _ in range(config.fine_iterations):
-        yaw_b, o_b = _distance_gauss_newton_step(model, c, yaw_b, o_b, config.trim_fine_m)
-    q = _to_object(c, yaw_b, o_b)[0]
-    error = float(np.linalg.norm(model.nearest(q) - q, axis=1).mean())  # eq. 2.17, exact
-    return float(yaw_b[0]), o_b[0], error
+    vis = (view @ model.normals.T > math.cos(math.radians(config.max_incidence_deg))) & (
+        model.points[:, 2] > config.min_height_m
+    )  # (S, M)
+    v = (vis @ model.points[:, :2]) / np.maximum(vis.sum(axis=1), 1)[:, None]  # (S, 2)
+    return yaw, (centroid[0] + 1j * centroid[1]) - np.exp(1j * yaw) * (v[:, 0] + 1j * v[:, 1])
 
 
-def _coverage(
-    model: ObjectModel,
-    yaw: float,
-    o: FloatArray,
-    cluster_tree: cKDTree,
+def _coverage_samples(
+    packed: _PackedModels,
+    model: NDArray[np.intp],
+    yaw: FloatArray,
+    o: ComplexArray,
     camera: FloatArray,
     config: RecognitionConfig,
-) -> float:
-    """Fraction of the model samples the camera should see at (yaw, o) with cluster points
-    within ``coverage_tol_m`` (on a fixed subsample of about COVERAGE_SAMPLES samples)."""
-    step = max(1, len(model.points) // COVERAGE_SAMPLES)
-    R = np.eye(3)
-    R[:2, :2] = _rotz(yaw)
-    p = model.points[::step] @ R.T + [o[0], o[1], 0.0]
-    vis = _visible(p, model.normals[::step] @ R.T, camera, config)
-    if not vis.any():
-        return 0.0
-    d, _ = cluster_tree.query(p[vis], distance_upper_bound=config.coverage_tol_m)
-    return float(np.mean(d < config.coverage_tol_m))
+) -> tuple[FloatArray, NDArray[np.intp]]:
+    """The samples the camera should see of K posed models: normal facing it, not more oblique
+    than ``max_incidence_deg``, above the height cut (of a fixed subsample of each model's).
+
+    model: (K,) model indices; yaw (K,) [rad], o (K,) complex [m]: poses on the table;
+    camera: (3,) [m] table frame. Returns the samples (V, 3) [m] (table frame) and (V,) the
+    pose k each belongs to.
+    """
+    idx = [packed.coverage_samples[j] for j in model]
+    owner = np.repeat(np.arange(len(model)), [len(i) for i in idx])
+    idx = np.concatenate(idx)
+    rot = np.exp(1j * yaw)[owner]
+    p_xy = np.take(packed.xy, idx) * rot + o[owner]
+    p_z = np.take(packed.z, idx)
+    n_xy = np.take(packed.normal_xy, idx) * rot
+    ray_xy, ray_z = (camera[0] + 1j * camera[1]) - p_xy, camera[2] - p_z
+    facing = (n_xy.conj() * ray_xy).real + np.take(packed.normal_z, idx) * ray_z
+    ray = np.sqrt((ray_xy * ray_xy.conj()).real + ray_z * ray_z)
+    seen = (facing > math.cos(math.radians(config.max_incidence_deg)) * ray) & (
+        p_z > config.min_height_m + 0.005
+    )
+    return np.column_stack((p_xy.real, p_xy.imag, p_z))[seen], owner[seen]
+
+
+def _cube_keys(p: FloatArray, side: float, group: NDArray[np.intp]) -> NDArray[np.int64]:
+    """(N,) int64 key of the cube of the given side [m] holding each point p (N, 3) [m], within
+    its group (N,) (points of different groups are never near): the group and the three cube
+    indices, offset by 2^15 to be >= 0 (within 2^15 cubes of the origin, 190 m for 6 mm
+    cubes), packed in 15 and 16 bits each, so that a neighbouring cube's key is the key plus a
+    constant (:data:`_NEIGHBOUR_CUBES`)."""
+    ijk = np.floor(p * (1.0 / side)).astype(np.int64) + (1 << 15)
+    return (group.astype(np.int64) << 48) | (ijk[:, 0] << 32) | (ijk[:, 1] << 16) | ijk[:, 2]
+
+
+_NEIGHBOUR_CUBES = np.array(
+    [(i << 32) + (j << 16) + k for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)],
+    dtype=np.int64,
+)  # key offsets of a cube's 27 neighbours (itself included)
+
+
+class _Proximity:
+    """Which query points have a point of their own group closer than ``tol`` [m] (exact).
+
+    Two points in one cube of side ``tol / sqrt(3)`` are closer than tol, so a query point whose
+    cube holds a point is near without a search (~85 % of the visible samples of a matched
+    model). For the others, every point closer than tol lies in the 27 cubes of side tol
+    around the query's, which are looked up in the points sorted by cube. points: (N, 3) [m];
+    group: (N,) e.g. the cluster of each point.
+    """
+
+    def __init__(self, points: FloatArray, group: NDArray[np.intp], tol: float) -> None:
+        self.tol = tol
+        self.small = tol / math.sqrt(3.0)
+        self.small_keys = np.sort(_cube_keys(points, self.small, group))
+        keys = _cube_keys(points, tol, group)
+        order = np.argsort(keys)
+        self.keys, self.points = keys[order], points[order]
+
+    def within(self, q: FloatArray, group: NDArray[np.intp]) -> NDArray[np.bool_]:
+        """(Q,) whether each point q (Q, 3) [m] of group (Q,) has a point closer than tol."""
+        keys = _cube_keys(q, self.small, group)
+        at = np.minimum(np.searchsorted(self.small_keys, keys), len(self.small_keys) - 1)
+        near = self.small_keys[at] == keys
+        rest = np.flatnonzero(~near)
+        if len(rest) == 0:
+            return near
+        cubes = (_cube_keys(q[rest], self.tol, group[rest])[:, None] + _NEIGHBOUR_CUBES).ravel()
+        start = np.searchsorted(self.keys, cubes, "left")
+        count = np.searchsorted(self.keys, cubes, "right") - start
+        # the points of each cube: concatenated ranges start .. start + count
+        cube = np.repeat(np.arange(len(cubes)), count)
+        idx = np.repeat(start - np.cumsum(count) + count, count) + np.arange(len(cube))
+        d = np.take(self.points, idx, axis=0) - np.take(q[rest], cube // 27, axis=0)
+        close = np.einsum("ij,ij->i", d, d) < self.tol * self.tol
+        near[rest] = np.bincount(cube[close] // 27, minlength=len(rest)) > 0
+        return near
+
+
+def _padded(arrays: Sequence[FloatArray]) -> tuple[ComplexArray, FloatArray, FloatArray]:
+    """(N_i, 3) point arrays stacked into (len, max N_i) arrays, each padded with its first
+    point: planar positions (complex), heights, and weights (1 for real points, 0 padding)."""
+    n = max(len(a) for a in arrays)
+    xy = np.empty((len(arrays), n), dtype=np.complex128)
+    z = np.empty((len(arrays), n))
+    w = np.zeros((len(arrays), n))
+    for k, a in enumerate(arrays):
+        xy[k, : len(a)], z[k, : len(a)], w[k, : len(a)] = a[:, 0] + 1j * a[:, 1], a[:, 2], 1.0
+        xy[k, len(a) :], z[k, len(a) :] = xy[k, 0], z[k, 0]
+    return xy, z, w
+
+
+def recognise_all(
+    clusters: Sequence[Cluster],
+    database: ModelDatabase,
+    p_table_camera: FloatArray,
+    config: RecognitionConfig | None = None,
+) -> tuple[Match | None, ...]:
+    """Identify each cluster by 2D ICP against every plausible model (eq. 2.16-2.17).
+
+    clusters: points in the table frame (z = height above the table, > ``config.min_height_m``).
+    p_table_camera: (3,) [m] the camera's position in the table frame (for what it can see).
+    Returns, per cluster, the best accepted match, or None for an unknown object.
+
+    All (cluster, model, start) hypotheses of the frame iterate together, so a frame costs a
+    fixed number of vectorised steps however many objects and models it holds:
+
+    1. gates: a model is tried only if its height and footprint widths are within
+       ``height_tol_m`` / ``extent_tol_m`` of the cluster's (a known object's size bounds what
+       can match);
+    2. coarse: ``coarse_iterations`` point-to-point iterations from every start, on
+       ``coarse_points`` cluster points, grid closest points; per (cluster, model) the best
+       start goes on, unless its error is beyond COARSE_REJECT_FACTOR times the acceptance;
+    3. fine: ``fine_iterations`` Gauss-Newton steps on ``max_points`` cluster points, exact
+       closest points;
+    4. accept: the eq. 2.17 error (exact closest points) must be below ``max_error_m``; of
+       those, the lowest-error model whose coverage passes wins.
+    """
+    config = config or RecognitionConfig()
+    camera = np.asarray(p_table_camera, dtype=np.float64)
+    packed = database._packed
+    models = database.models
+    results: list[Match | None] = [None] * len(clusters)
+    if not clusters or not models:
+        return tuple(results)
+
+    # 1. subsamples, gates and starting poses
+    fine_pts, coarse_pts = [], []
+    pair_cluster, pair_model, hyp_pair, hyp_yaw, hyp_o = [], [], [], [], []
+    for i, cluster in enumerate(clusters):
+        pts = cluster.points
+        c = pts[:: max(1, len(pts) // config.max_points)]
+        fine_pts.append(c)
+        coarse_pts.append(c[:: max(1, len(c) // config.coarse_points)])
+        extent = footprint_extent(pts[:, :2], trim=EXTENT_TRIM)
+        plausible = (np.abs(cluster.height - packed.height) <= config.height_tol_m) & np.all(
+            np.abs(extent - packed.extent) <= config.extent_tol_m, axis=1
+        )
+        centroid = c[:, :2].mean(axis=0)
+        for j in np.flatnonzero(plausible):
+            yaw, o = _starts(models[j], centroid, camera, config)
+            hyp_pair.append(np.full(len(yaw), len(pair_cluster)))
+            pair_cluster.append(i)
+            pair_model.append(int(j))
+            hyp_yaw.append(yaw)
+            hyp_o.append(o)
+    if not pair_cluster:
+        return tuple(results)
+    pair_c = np.array(pair_cluster)
+    pair_m = np.array(pair_model, dtype=np.intp)
+
+    # 2. coarse ICP of every start
+    hp = np.concatenate(hyp_pair)
+    yaw, o = np.concatenate(hyp_yaw), np.concatenate(hyp_o)
+    c_xy, c_z, c_w = _padded(coarse_pts)
+    qz, w0, lk = c_z[pair_c[hp]], c_w[pair_c[hp]], packed.lookup(pair_m[hp])
+    qxy = _object_points(c_xy[pair_c[hp]], yaw, o)
+    theta, shift = np.zeros(len(yaw)), np.zeros(len(yaw), dtype=np.complex128)
+    dist = np.zeros(w0.shape)
+    for _ in range(config.coarse_iterations):
+        dtheta, rot, t, dist = _point_to_point_step(packed, lk, qxy, qz, w0, config.trim_coarse_m)
+        qxy = rot[:, None] * qxy + t[:, None]
+        theta, shift = theta + dtheta, rot * shift + t
+    yaw, o = _pose_after(yaw, o, theta, shift)
+    coarse_error = (dist * w0).sum(axis=1) / w0.sum(axis=1)
+    order = np.lexsort((coarse_error, hp))  # by pair, then by error: each pair's best first
+    first = order[np.flatnonzero(np.diff(hp[order], prepend=-1))]
+    survive = first[coarse_error[first] <= COARSE_REJECT_FACTOR * config.max_error_m]
+    if len(survive) == 0:
+        return tuple(results)
+
+    # 3. Gauss-Newton polish of each surviving pair's best start
+    pairs = hp[survive]
+    yaw, o = yaw[survive], o[survive]
+    c_xy, c_z, c_w = _padded(fine_pts)
+    qz, w0, lk = c_z[pair_c[pairs]], c_w[pair_c[pairs]], packed.lookup(pair_m[pairs])
+    qxy = _object_points(c_xy[pair_c[pairs]], yaw, o)
+    theta, shift = np.zeros(len(yaw)), np.zeros(len(yaw), dtype=np.complex128)
+    idx = None  # each step's closest samples are the next one's guesses
+    for _ in range(config.fine_iterations):
+        dtheta, rot, t, idx = _distance_gauss_newton_step(
+            packed, lk, qxy, qz, w0, config.trim_fine_m, idx
+        )
+        qxy = rot[:, None] * qxy + t[:, None]
+        theta, shift = theta + dtheta, rot * shift + t
+    yaw, o = _pose_after(yaw, o, theta, shift)
+
+    # 4. eq. 2.17 error, then coverage of the best candidates, per cluster. Points farther than
+    # the fine trim count as that far: a lower bound on the error, exact when it may pass.
+    dist = packed.closest(qxy, qz, lk, bound=config.trim_fine_m, guess=idx)[1]
+    far = np.isinf(dist) & (w0 > 0)
+    error = (np.where(far, config.trim_fine_m, dist) * w0).sum(axis=1) / w0.sum(axis=1)
+    redo = np.flatnonzero(far.any(axis=1) & (error <= config.max_error_m))
+    if len(redo):
+        dist = packed.closest(qxy[redo], qz[redo], packed.lookup(lk.model[redo]))[1]
+        error[redo] = (dist * w0[redo]).sum(axis=1) / w0[redo].sum(axis=1)
+    ranked = {}  # per cluster, its candidates passing the error, lowest error first
+    for i in range(len(clusters)):
+        candidates = np.flatnonzero((pair_c[pairs] == i) & (error <= config.max_error_m))
+        if len(candidates):
+            ranked[i] = list(candidates[np.argsort(error[candidates], kind="stable")])
+    if not ranked:
+        return tuple(results)
+    # coverage: every cluster's next candidate at once, against all clusters' points together
+    subsamples = [
+        clusters[i].points[:: max(1, len(clusters[i].points) // COVERAGE_CLUSTER_POINTS)]
+        for i in ranked
+    ]
+    near = _Proximity(
+        np.concatenate(subsamples),
+        np.repeat(list(ranked), [len(p) for p in subsamples]),
+        config.coverage_tol_m,
+    )
+    while ranked:
+        tried = [(i, ks.pop(0)) for i, ks in ranked.items()]
+        ks = np.array([k for _, k in tried])
+        samples, owner = _coverage_samples(
+            packed, pair_m[pairs[ks]], yaw[ks], o[ks], camera, config
+        )
+        hits = near.within(samples, np.array([i for i, _ in tried])[owner])
+        seen = np.bincount(owner, minlength=len(tried))
+        covered = np.bincount(owner, weights=hits, minlength=len(tried))
+        for (i, k), n_seen, n_hit in zip(tried, seen, covered, strict=True):
+            coverage = float(n_hit / n_seen) if n_seen else 0.0
+            if coverage < config.min_coverage:
+                if not ranked[i]:
+                    del ranked[i]
+                continue
+            del ranked[i]
+            model = models[pair_m[pairs[k]]]
+            results[i] = Match(
+                name=model.name,
+                p_table_object=np.array([o[k].real, o[k].imag, 0.0]),
+                yaw=_wrap(float(yaw[k]), model.yaw_period),
+                yaw_period=model.yaw_period,
+                error_m=float(error[k]),
+                coverage=coverage,
+            )
+    return tuple(results)
 
 
 def recognise(
@@ -696,34 +1137,7 @@ def recognise(
 
     cluster: points in the table frame (z = height above the table, > ``config.min_height_m``).
     p_table_camera: (3,) [m] the camera's position in the table frame (for what it can see).
-    Returns the best accepted match, or None for an unknown object.
+    Returns the best accepted match, or None for an unknown object. See :func:`recognise_all`,
+    which does a whole frame's clusters at once.
     """
-    config = config or RecognitionConfig()
-    camera = np.asarray(p_table_camera, dtype=np.float64)
-    pts = cluster.points
-    c = pts[:: max(1, len(pts) // config.max_points)]
-    extent = footprint_extent(pts[:, :2], trim=EXTENT_TRIM)
-    cluster_tree: cKDTree | None = None
-    best: Match | None = None
-    for model in database:
-        if abs(cluster.height - model.height) > config.height_tol_m:
-            continue
-        if np.any(np.abs(extent - model.extent) > config.extent_tol_m):
-            continue
-        yaw, o, error = _fit_model(model, c, camera, config)
-        if error > config.max_error_m or (best is not None and error >= best.error_m):
-            continue
-        if cluster_tree is None:
-            cluster_tree = cKDTree(pts[:: max(1, len(pts) // 1000)])
-        coverage = _coverage(model, yaw, o, cluster_tree, camera, config)
-        if coverage < config.min_coverage:
-            continue
-        best = Match(
-            name=model.name,
-            p_table_object=np.array([o[0], o[1], 0.0]),
-            yaw=_wrap(yaw, model.yaw_period),
-            yaw_period=model.yaw_period,
-            error_m=error,
-            coverage=coverage,
-        )
-    return best
+    return recognise_all((cluster,), database, p_table_camera, config)[0]

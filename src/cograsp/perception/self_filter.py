@@ -103,7 +103,10 @@ class Primitive:
             r = float(np.hypot(s[0], s[1]))
         else:
             r = float(np.linalg.norm(s[:3]))
-        return float(r + margin_m * (np.sqrt(3.0) if self.kind == "box" else 1.0))
+        # the padded box's corner moves out by margin * sqrt(3), the padded cylinder's rim by
+        # margin * sqrt(2) (radius and half-height both grow by the margin)
+        pad = {"box": np.sqrt(3.0), "cylinder": np.sqrt(2.0)}.get(self.kind, 1.0)
+        return float(r + margin_m * pad)
 
 
 def inside_primitive(points: FloatArray, primitive: Primitive, margin_m: float = 0.0) -> BoolArray:
@@ -182,32 +185,38 @@ def self_filter(
         return SelfFilterResult(~robot, 0, 0)
     sub = pts[near]
     # 2. hash the near points into a grid of GRID_CELL_M cells (sorted by cell key); each
-    #    primitive tests only the points of the cells its bounding sphere overlaps
+    #    primitive tests only the points of the cells its bounding sphere's cube overlaps
     cell = GRID_CELL_M
     ijk = np.floor((sub - lo) / cell).astype(np.int64)
     dims = ijk.max(axis=0) + 1
     keys = (ijk[:, 0] * dims[1] + ijk[:, 1]) * dims[2] + ijk[:, 2]
     order = np.argsort(keys, kind="stable")
     sub, near, keys = sub[order], near[order], keys[order]
+    # 3. every primitive's cells, then the points in them, for all primitives at once: one
+    #    (primitive, point) list, grouped by primitive (a few numpy calls instead of ~40 per
+    #    primitive); the exact tests then run primitive by primitive on the points not hit yet
+    a = np.maximum(np.floor((centres - radii[:, None] - lo) / cell).astype(np.int64), 0)
+    b = np.minimum(np.floor((centres + radii[:, None] - lo) / cell).astype(np.int64), dims - 1)
+    extent = np.maximum(b - a + 1, 0)  # (P, 3) cells per axis of each bounding cube (0: none)
+    n_cells = extent.prod(axis=1)
+    prim = np.repeat(np.arange(len(primitives)), n_cells)
+    k = np.arange(len(prim)) - np.repeat(np.cumsum(n_cells) - n_cells, n_cells)
+    ey, ez = extent[prim, 1], extent[prim, 2]
+    gi, gj, gk = a[prim, 0] + k // (ey * ez), a[prim, 1] + (k // ez) % ey, a[prim, 2] + k % ez
+    cells = (gi * dims[1] + gj) * dims[2] + gk
+    starts = np.searchsorted(keys, cells, "left")
+    counts = np.searchsorted(keys, cells, "right") - starts
+    # concatenated aranges starts[k] .. starts[k] + counts[k]
+    point = np.repeat(starts - np.cumsum(counts) + counts, counts) + np.arange(int(counts.sum()))
+    bounds = np.searchsorted(np.repeat(prim, counts), np.arange(len(primitives) + 1))
     hit = np.zeros(len(sub), dtype=bool)
     tested = np.zeros(len(sub), dtype=bool)
-    for prim, c, r in zip(primitives, centres, radii, strict=True):
-        a = np.maximum(np.floor((c - r - lo) / cell).astype(np.int64), 0)
-        b = np.minimum(np.floor((c + r - lo) / cell).astype(np.int64), dims - 1)
-        gi, gj, gk = (np.arange(a[d], b[d] + 1) for d in range(3))
-        cells = ((gi[:, None, None] * dims[1] + gj[None, :, None]) * dims[2] + gk).ravel()
-        starts = np.searchsorted(keys, cells, "left")
-        counts = np.searchsorted(keys, cells, "right") - starts
-        n_idx = int(counts.sum())
-        if n_idx == 0:
-            continue
-        # concatenated aranges starts[k] .. starts[k] + counts[k]
-        offsets = np.repeat(starts - np.cumsum(counts) + counts, counts)
-        idx = offsets + np.arange(n_idx)
+    for p, prim_p in enumerate(primitives):
+        idx = point[bounds[p] : bounds[p + 1]]
         idx = idx[~hit[idx]]
         if len(idx) == 0:
             continue
         tested[idx] = True
-        hit[idx[inside_primitive(sub[idx], prim, margin_m)]] = True
+        hit[idx[inside_primitive(sub[idx], prim_p, margin_m)]] = True
     robot[near[hit]] = True
     return SelfFilterResult(~robot, int(hit.sum()), int(tested.sum()))
