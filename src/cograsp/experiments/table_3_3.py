@@ -3,18 +3,22 @@
 Thesis 3.3.2, Table 3.3 "Grasping success rates": 10 trials each of full teleoperation and of
 the combined (human-aided) method for a can, a plastic bottle and a tape. The thesis explains
 the difference: teleoperation controls only four joints, "therefore, the robot can only grasp
-the object from above instead of from the side", which suits the tape but not the long
-cylinders; and it depends on the operator's skill. The gesture-activated grasp adapts the
-grasp to the object with the redundant DOFs.
+the object from above instead of from the side. In particular, a natural pose for grasping a
+tape is from above, while a natural pose for grasping a long cylinder is from the side"; and
+"another source of failure for full teleoperation is human skills". The gesture-activated
+grasp adapts the grasp to the object with the redundant DOFs.
 
 Here each trial runs the scenario of its mode on the same placements (the object at
 PLACEMENT, in front of the right arm, jittered by up to 2 cm and yawed up to 0.3 rad from the
 trial's seed, identically in both scenarios):
-``teleop`` (:func:`cograsp.scenarios.teleop.run_teleop`: the simulated operator aims the
-grasp-from-above pose and closes the hand) and ``gesture``
+``teleop`` (:func:`cograsp.scenarios.teleop.run_teleop`: the wrist held at the home posture,
+palm down; the simulated operator brings the hand above the object and down onto it, aiming
+the grasp from above, and closes the hand) and ``gesture``
 (:func:`cograsp.scenarios.gesture.run_gesture`: the same operator brings the hand beside the
 object and closes it; the robot perceives, plans and grasps). The same simulated operator
-(subject ``default``), never tuned on these results; success is the one grasp check.
+(subject ``default``, whose skill is calibrated on this table's full-teleoperation row only,
+see :mod:`cograsp.operator.subjects`, never on the gesture row); success is the one grasp
+check.
 """
 
 from __future__ import annotations
@@ -73,6 +77,18 @@ def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
         "closed_at_s": d.get("closed_at_s"),
         "placement": d.get("placement"),
     }
+    if params["mode"] == "teleop":
+        out["approach"] = d.get("approach")
+        out["corrections"] = d.get("corrections")
+        T = d.get("tool_at_close")
+        if T is not None and d.get("goal_world") is not None:
+            import numpy as np
+
+            T = np.asarray(T)
+            # tool minus goal at closing in the tool frame: across, down (palm normal), along
+            out["error_at_close_tool_m"] = (
+                T[:3, :3].T @ (T[:3, 3] - np.asarray(d["goal_world"]))
+            ).tolist()
     if params["mode"] == "gesture":
         out["switch_s"] = d.get("switch_s")
         out["message"] = d.get("message")

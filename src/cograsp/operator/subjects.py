@@ -183,11 +183,12 @@ SUBJECTS: dict[str, Subject] = {
         # (`cograsp reproduce` seed 1, not the table's seed 0), 40 trials per object at
         # 0-10 mm: can 13, 16, 16 and tape 27, 21, 18 of 40 (log-likelihood -11.6, -13.3,
         # -14.5); 20 per object above: can 7, 4, 7, tape 3, 5, 1 of 20. With no per-trial
-        # bias the per-look depth noise and depth_gain leave the operator's closing height
-        # 1-4 cm off, as many as the row's failures need. (The closing threshold 15 mm fits
-        # as well, -11.6, 25 mm worse, -15.8, so it keeps its default.) The bottle entry
-        # does not enter: this hand model cannot grasp the bottle from above at all (see
-        # cograsp.scenarios.teleop), whatever the operator does.
+        # bias, depth_gain, the per-look depth noise and the undershoot on the way down
+        # still leave the hand 1-4 cm too high at closing in about half the trials. (The
+        # closing threshold 15 mm fits as well, -11.6, 25 mm worse, -15.8, so it keeps its
+        # default.) The bottle entry does not enter: this hand model cannot grasp the
+        # bottle from above at all (see cograsp.scenarios.teleop), whatever the operator
+        # does.
         Subject("default", depth_bias_sigma_m=0.0),
         # Table 3.4 r = inf: 7/10, male: the most skilled.
         Subject("subject1", correction_gain=0.85, closing_threshold_m=0.015,

@@ -4,28 +4,48 @@ A simulated operator (:mod:`cograsp.operator.human`) watches the robot through t
 and drives the right arm by moving their own; the skeleton goes through the operator station
 (retargeting eq. 2.2-2.11, One Euro or mean-5 filter, hand state eq. 2.1 from the operator's
 hand cloud), crosses the link as JSON, and the robot station sends J0..J3 to the arm with the
-wrist J4..J6 held (the thesis teleoperates four joints). When the operator closes the hand the
-robot closes its own; the grasp check then lifts and judges (one definition for every mode).
+wrist J4..J6 held. When the operator closes the hand the robot closes its own; the grasp check
+then lifts and judges (one definition for every mode).
 
-The held wrist, :data:`cograsp.stations.robot_station.TELEOP_WRIST_DEG`, is every
-teleoperation's (one robot, one set-up): the forearm roll J4 = 90 deg turns the palm to face
-sideways (+y_world, toward the body's midline) with the thumb up. The palm normal is then the
-elbow's hinge axis, so it stays horizontal however far the forearm pitches: the hand grasps
-from the side and cannot grasp from above. Measured with a perfect and the default operator
-(5 trials each, table-3.3's placement), this side grasp lifts the can and the bottle at times
-(default operator 1-2 and 3-4 of 5), while the wrist at 0 with a grasp from above lifts
-neither (0 of 5: a top grasp of a can or bottle slips or misses in this hand). The tape (4.8
-cm tall) cannot be side-grasped by the 8.4 cm palm held upright (0 of 5): this contradicts
-Table 3.3 (tape 9/10, and the thesis' "can only grasp the object from above"), which points to
-a palm-down wrist in the thesis' Table 3.3 trials (``wrist_deg=(0, 15, 0), approach="top"``
-lifts the tape 3 of 4 times with a perfect operator). Open question, see the issues.
+The held wrist (thesis 3.3.2): "only four robot joints can be controlled. Therefore, the robot
+can only grasp the object from above instead of from the side. In particular, a natural pose
+for grasping a tape is from above, while a natural pose for grasping a long cylinder is from
+the side." Full teleoperation therefore holds the wrist where the robot starts,
+:data:`FULL_TELEOP_WRIST_DEG` (the home keyframe's J4..J6 = 0: hand in line with the forearm),
+and the palm faces down whenever the forearm points forward: the hand can only come down on
+an object from above, as the thesis says. (The IR scenarios and the gesture scenario's
+teleoperation phase hold :data:`cograsp.stations.robot_station.TELEOP_WRIST_DEG`, palm sideways,
+for their side approaches; ``wrist_deg=TELEOP_WRIST_DEG, approach="side"`` runs that set-up
+here for comparison.)
 
-The operator's approach (:func:`teleop_path`) is a person's reach to grasp: the hand is first
-transported to an approach point and then moves along the grasp's approach axis (Jeannerod
-1984; Paulignan et al. 1991), here the palm normal: a via point :data:`VIA_STANDOFF_M` beside
-the grasp pose, away from the object, then in to the grasp pose, where the operator closes
-their hand. The grasp pose is the grasp database's ``side`` pose, raised where needed so that
-the tilted hand clears the table (:data:`TABLE_CLEARANCE_M`).
+The operator's reach to grasp (:func:`teleop_path`) is a person's: the hand is transported to
+an approach point and then moves along the grasp's approach axis, the palm normal (Jeannerod
+1984; Paulignan et al. 1991). From above: a via point :data:`APPROACH_ABOVE_M` above the grasp
+pose, then down onto the object, where the operator closes their hand. The grasp pose is the
+grasp database's grasp from above (its tool position relative to the object, thesis 2.2.2)
+with two corrections a person makes who sees the robot hand on the monitor: the pose is taken
+in the hand's own orientation (the held wrist and the arm, not the database, set it: see
+:func:`held_wrist_frame`), and the object is centred sideways on the thumb's opposition
+(:data:`TOP_GRASP_CENTRE_X_M`), not on the middle finger.
+
+Why a top grasp of a can slipped before, and where a grasp from above works in this hand
+model (kinematic probes: the arm put by IK over J0..J3 with this wrist 6 cm above the aim,
+lowered onto the object, then the grasp check; aims in the hand's frame, the object's top
+centre at (x, palm surface + standoff, z) in tool coordinates). The H2 model's thumb stands at
+the index finger's side of the palm (x_tool = -3 cm). A 66 mm can centred on the middle
+finger (x = 0, the grasp database's top pose) meets the closing thumb only at its flank; the
+thumb sweeps past under the palm, the fingers hook only the far rim, and it slips (0 of 12
+aims, x 0 or +1 cm). Centred between the thumb and the index and middle fingers it is held:
+the thumb presses the near side, the curled fingers the far side below the rim (x -3 to -1
+cm, z 3-6 cm, palm 0-1 cm above the top: 20 of 24 aims; at x = -2 cm the palm may be -0.5 to
+2 cm above the top, 12 of 12, and 3-4 cm above it slips, 0 of 12, as does z = 2 or 7 cm, 0 of
+10). The tape (110 mm ring) is held the same way, the hand round its outside (z 4-6 cm: 14 of
+16 aims for x from -4 to +2 cm; z 0, 2 or 8 cm: 0 of 24). The plastic bottle cannot be
+grasped from above by this hand model: with the palm on the cap the closed thumb reaches 3 cm
+along the hand and the fingers (0-106 deg of curl in all, the H2R2's phalanx ranges) come no
+nearer than 8.7 cm, so the 32 mm neck between them is never held, and the 65 mm body begins
+4.5 cm below the cap (0 of 54 aims with z 3-11 cm; a wrist pitched 35-50 deg down grips the
+body at 4 of 80 aims, but that wrist takes the can at 1 of 40 and the tape at 2 of 40).
 
 The operator is read through the skeleton-source interface (``open_source("simulated")``),
 as a live tracker or a recording would be; the hand state is classified every frame from the
@@ -50,13 +70,17 @@ from cograsp.operator.recording import RecordingWriter
 from cograsp.operator.simulated_source import SimulatedOperatorSource
 from cograsp.operator.subjects import Subject
 from cograsp.robot.interface import HandCommand
+from cograsp.robot.kinematics import fk_tool_world
+from cograsp.robot.limits import arm_limits
 from cograsp.robot.model_builder import (
     FINGER_BASE_Z,
     FINGER_RADIUS,
     FINGER_SPREAD,
+    HOME_ARM_DEG,
     PALM_CENTER_Z,
     PALM_HALF,
     PHALANX_LENGTH,
+    THUMB_BASE,
 )
 from cograsp.scenarios import register_scenario
 from cograsp.scenarios.common import (
@@ -80,10 +104,13 @@ from cograsp.stations.robot_station import (
 
 __all__ = [
     "APPROACH_ABOVE_M",
+    "FULL_TELEOP_WRIST_DEG",
     "TELEOP_PLACEMENT",
     "TELEOP_WRIST_DEG",
+    "TOP_GRASP_CENTRE_X_M",
     "VIA_STANDOFF_M",
     "TeleopPath",
+    "held_wrist_frame",
     "run_teleop",
     "teleop_goal",
     "teleop_path",
@@ -97,6 +124,44 @@ TELEOP_PLACEMENT = (0.42, -0.25)
 
 TELEOP_TIMEOUT_S = 40.0  # the operator gives up after this long (thesis trials took ~30 s)
 
+FULL_TELEOP_WRIST_DEG: tuple[float, float, float] = (
+    float(HOME_ARM_DEG[4]),
+    float(HOME_ARM_DEG[5]),
+    float(HOME_ARM_DEG[6]),
+)
+"""Right wrist J4..J6 [deg] held in full teleoperation: where the robot starts (the home
+keyframe, :data:`cograsp.robot.model_builder.HOME_ARM_DEG`, J4..J6 = 0), since only J0..J3
+are teleoperated (thesis 3.3.2: "only four robot joints can be controlled"). The hand is then
+in line with the forearm and its palm faces down when the forearm points forward: "the robot
+can only grasp the object from above" (3.3.2)."""
+
+APPROACH_ABOVE_M = 0.08
+"""Top approach: the via point this far [m] above the grasp pose, then the hand is lowered
+onto the object along the palm normal (the reach-to-grasp structure of Jeannerod 1984). The
+preshaped thumb reaches 6 cm below the palm surface: 8 cm keeps it about 3 cm above the
+object's top on the way to the via point."""
+
+TOP_GRASP_CENTRE_X_M = float(np.mean([THUMB_BASE[0], FINGER_SPREAD[0], FINGER_SPREAD[1]]))
+"""Where across the hand [m, tool x] the operator puts the object's axis in a grasp from above:
+between the thumb and the two fingers that oppose it, index and middle (the mean of their
+x_tool, -1.9 cm for the right hand). People grasp with the object on the opposition axis
+between the thumb and the fingers (the "virtual fingers" of Arbib, Iberall & Lyons 1985;
+MacKenzie & Iberall 1994, "The Grasping Hand"), and the H2 model's thumb sits on the index
+side of the palm (x_tool = -3 cm): centred on the middle finger instead (the grasp database's
+x_tool = 0), a can meets the closing thumb only at its flank and slips (see the module
+docstring)."""
+
+HELD_WRIST_IK_ITERATIONS = 30
+HELD_WRIST_IK_DAMPING = 0.05
+"""Damped least squares [m] for :func:`held_wrist_frame` (from the home posture to the table
+grasps it converges to 1e-5 m in 5-10 iterations; the damping keeps steps small near the
+straight arm). The orientation it predicts is within 1-3.5 deg of the one the perfect operator's
+reach ends with (can and tape, table-3.3's placement)."""
+
+AIM_ITERATIONS = 3
+"""How often the top grasp pose is re-taken in the hand's predicted orientation (the
+orientation changes a few degrees with the pose; three rounds settle it within 0.1 mm)."""
+
 
 VIA_STANDOFF_M = 0.07
 """Side approach: the via point lies this far [m] beside the grasp pose, away from the object
@@ -104,24 +169,19 @@ along the palm normal; the preshaped hand (about 5 cm deep from the palm surface
 thumb's tip) is then clear of the object, and the last movement is a short move in along the
 palm normal, the grasp's approach axis (Jeannerod 1984). As ir.py's VIA_STANDOFF_M."""
 
-APPROACH_ABOVE_M = 0.08
-"""Top approach (wrist at 0, kept for comparison): the via point this far [m] above the grasp
-point, then the hand is lowered (the same reach-to-grasp structure along the palm normal)."""
-
-
 HAND_PITCH_DEG = 15.0
-"""How far [deg] the robot's forearm, and with the held wrist the hand, points down when the
-tool point is at a side grasp on the table: the shoulder is 0.41 m above the table top, and a
-tool point 0.06-0.09 m above the table and 0.36 m ahead of the shoulder cannot be reached
-with a level forearm (law of cosines with the upper arm 0.279 m and forearm + tool 0.322 m:
-at least 13 deg); 10-19 deg measured at closing in the side-grasp trials. The operator sees
-this tilt on the head camera during the familiarisation trials (thesis 3.4.2)."""
+"""Side approach: how far [deg] the robot's forearm, and with the held wrist the hand, points
+down when the tool point is at a side grasp on the table: the shoulder is 0.41 m above the
+table top, and a tool point 0.06-0.09 m above the table and 0.36 m ahead of the shoulder
+cannot be reached with a level forearm (law of cosines with the upper arm 0.279 m and forearm
++ tool 0.322 m: at least 13 deg); 10-19 deg measured at closing in the side-grasp trials. The
+operator sees this tilt on the head camera during the familiarisation trials (thesis 3.4.2)."""
 
 TABLE_CLEARANCE_M = 0.015
-"""The operator keeps the lowest point of the preshaped robot hand this far [m] above the
-table: people reaching to grasp keep a safety margin from an obstacle under or beside the
-hand's path (Tresilian 1998, Exp. Brain Res.; Mon-Williams et al. 2001, Exp. Brain Res.),
-here the table under the tilted fingers. Design choice within 1-2 cm."""
+"""Side approach: the operator keeps the lowest point of the preshaped robot hand this far [m]
+above the table: people reaching to grasp keep a safety margin from an obstacle under or
+beside the hand's path (Tresilian 1998, Exp. Brain Res.; Mon-Williams et al. 2001, Exp. Brain
+Res.), here the table under the tilted fingers. Design choice within 1-2 cm."""
 
 
 def _side_hand_drop() -> float:
@@ -145,21 +205,88 @@ class TeleopPath:
     approach: str
 
 
+def held_wrist_frame(
+    p_world_tool: FloatArray,
+    q_torso: FloatArray,
+    wrist_rad: FloatArray,
+    q_start: FloatArray | None = None,
+) -> FloatArray:
+    """R_world_tool (3, 3) of the hand when teleoperation puts the tool point at
+    ``p_world_tool`` (3,) [m] with the wrist held at ``wrist_rad`` (3,) [rad].
+
+    The operator moves J0..J3 only, so the hand's orientation follows from the arm posture:
+    damped least squares on J0..J3 from ``q_start`` (4,) [rad] (default: home), which, like
+    the operator's own plan, changes the posture as little as the reach needs. What the
+    operator has learned in the familiarisation trials (thesis 3.4.2): how the hand looks
+    when it is there.
+    """
+    wrist = np.asarray(wrist_rad, dtype=float)
+    q_home = np.deg2rad(np.asarray(HOME_ARM_DEG[:4], dtype=float))
+    q = q_home if q_start is None else np.asarray(q_start, dtype=float).copy()
+    lim = arm_limits()
+    lo, hi = lim.lower[:4], lim.upper[:4]
+    goal = np.asarray(p_world_tool, dtype=float)
+    lam2 = HELD_WRIST_IK_DAMPING**2
+    h = 1e-6
+
+    def tool(q4: FloatArray) -> FloatArray:
+        return fk_tool_world(q_torso, np.concatenate([q4, wrist]))
+
+    for _ in range(HELD_WRIST_IK_ITERATIONS):
+        p = tool(q)[:3, 3]
+        err = goal - p
+        if float(np.linalg.norm(err)) < 1e-5:
+            break
+        J = np.empty((3, 4))
+        for k in range(4):
+            dq = np.zeros(4)
+            dq[k] = h
+            J[:, k] = (tool(q + dq)[:3, 3] - p) / h
+        q = np.clip(q + J.T @ np.linalg.solve(J @ J.T + lam2 * np.eye(3), err), lo, hi)
+    return tool(q)[:3, :3].copy()
+
+
+def _top_grasp(
+    object_name: str,
+    p_world_object: FloatArray,
+    yaw: float,
+    q_torso: FloatArray,
+    wrist_rad: FloatArray,
+    q_start: FloatArray | None,
+) -> FloatArray:
+    """The operator's grasp from above, tool point (3,) [m, world]: the grasp database's top
+    pose (how far along the hand the object's centre lies, how far the palm stays above its
+    top) taken in the hand's own orientation, the object centred on the thumb's opposition
+    (:data:`TOP_GRASP_CENTRE_X_M`)."""
+    spec = replace(get_object(object_name), grasp_class="top")
+    plan = plan_grasp(spec, p_world_object, yaw, shoulder_position(q_torso), TABLE_TOP_Z)
+    T_db = plan.T_world_grasp
+    p_top = np.asarray(p_world_object, dtype=float).copy()
+    p_top[2] = TABLE_TOP_Z + spec.height
+    # the object's top centre in the database's tool frame: (0, palm-to-top, along)
+    c_tool = T_db[:3, :3].T @ (p_top - T_db[:3, 3])
+    c_tool[0] = TOP_GRASP_CENTRE_X_M
+    R = T_db[:3, :3]
+    for _ in range(AIM_ITERATIONS):
+        R = held_wrist_frame(p_top - R @ c_tool, q_torso, wrist_rad, q_start)
+    return p_top - R @ c_tool
+
+
 def teleop_goal(
     object_name: str,
     p_world_object: FloatArray,
     yaw: float,
     q_torso: FloatArray,
-    approach: Approach = "side",
+    approach: Approach = "top",
+    wrist_deg: tuple[float, float, float] = FULL_TELEOP_WRIST_DEG,
+    q_start: FloatArray | None = None,
 ) -> FloatArray:
-    """Where the operator wants the robot's tool point at closing: the grasp database's pose
-    of class ``approach`` (3,) [m, world] (only its position: the held wrist sets the hand's
+    """Where the operator wants the robot's tool point at closing (3,) [m, world]: the grasp
+    pose of :func:`teleop_path` (only its position: the held wrist and the arm set the hand's
     orientation)."""
-    if approach not in ("side", "top"):
-        raise ConfigError(f"approach must be 'side' or 'top', got {approach!r}")
-    spec = replace(get_object(object_name), grasp_class=approach)
-    plan = plan_grasp(spec, p_world_object, yaw, shoulder_position(q_torso), TABLE_TOP_Z)
-    return plan.T_world_grasp[:3, 3].copy()
+    return teleop_path(
+        object_name, p_world_object, yaw, q_torso, approach, wrist_deg, q_start
+    ).grasp
 
 
 def teleop_path(
@@ -167,30 +294,36 @@ def teleop_path(
     p_world_object: FloatArray,
     yaw: float,
     q_torso: FloatArray,
-    approach: Approach = "side",
+    approach: Approach = "top",
+    wrist_deg: tuple[float, float, float] = FULL_TELEOP_WRIST_DEG,
+    q_start: FloatArray | None = None,
 ) -> TeleopPath:
     """The operator's reach to grasp: a via point, then the grasp pose.
 
-    ``side`` (the held wrist of :data:`TELEOP_WRIST_DEG`): the via point
-    :data:`VIA_STANDOFF_M` from the grasp pose along minus the palm normal (the grasp
-    database's y_tool, horizontal), at the grasp's height. A person with a hand that faces
-    sideways grasps every object with a side power grasp, the palm against the object's
-    side and the fingers wrapped round it, as people grasp cylinders (Cutkosky 1989,
-    IEEE T-RA 5(3), the "power / prismatic" branch; Feix et al. 2016, IEEE T-HMS 46(1), the
-    "large diameter" and "medium wrap" types, the commonest power grasps); a low wide object
-    such as a tape is held by its rim in the same posture (Feix et al.'s "lateral" and
-    "power disk" types would need the palm down, which this wrist cannot give).
-    ``top`` (wrist at 0): the via point :data:`APPROACH_ABOVE_M` above the top grasp pose.
+    ``top`` (the held wrist of :data:`FULL_TELEOP_WRIST_DEG`, palm down): the via point
+    :data:`APPROACH_ABOVE_M` above the grasp pose of :func:`_top_grasp`; the hand comes down
+    onto the object, thumb and fingers close round its top (Feix et al. 2016, IEEE T-HMS
+    46(1): the "power disk" and "precision disk" grasps, palm over the object).
+    ``side`` (the held wrist of :data:`TELEOP_WRIST_DEG`, palm sideways, for comparison):
+    the via point :data:`VIA_STANDOFF_M` from the grasp database's side pose along minus the
+    palm normal (y_tool, horizontal), at the grasp's height, raised where needed so that the
+    tilted hand clears the table (:data:`TABLE_CLEARANCE_M`): a side power grasp (Cutkosky
+    1989, IEEE T-RA 5(3); Feix et al. 2016's "large diameter" and "medium wrap" types).
+    wrist_deg: the held J4..J6 [deg]; q_start: the arm's J0..J3 [rad] at the start (home).
     """
-    spec = replace(get_object(object_name), grasp_class=approach)
+    if approach not in ("side", "top"):
+        raise ConfigError(f"approach must be 'side' or 'top', got {approach!r}")
+    if approach == "top":
+        wrist = np.deg2rad(np.asarray(wrist_deg, dtype=float))
+        grasp = _top_grasp(object_name, p_world_object, yaw, q_torso, wrist, q_start)
+        via = grasp + np.array([0.0, 0.0, APPROACH_ABOVE_M])
+        return TeleopPath(via[None, :], grasp, approach)
+    spec = replace(get_object(object_name), grasp_class="side")
     plan = plan_grasp(spec, p_world_object, yaw, shoulder_position(q_torso), TABLE_TOP_Z)
     grasp = plan.T_world_grasp[:3, 3].copy()
-    if approach == "side":
-        y_tool = plan.T_world_grasp[:3, 1]
-        grasp[2] = max(grasp[2], TABLE_TOP_Z + _side_hand_drop() + TABLE_CLEARANCE_M)
-        via = grasp - VIA_STANDOFF_M * y_tool
-    else:
-        via = grasp + np.array([0.0, 0.0, APPROACH_ABOVE_M])
+    y_tool = plan.T_world_grasp[:3, 1]
+    grasp[2] = max(grasp[2], TABLE_TOP_Z + _side_hand_drop() + TABLE_CLEARANCE_M)
+    via = grasp - VIA_STANDOFF_M * y_tool
     return TeleopPath(via[None, :], grasp, approach)
 
 
@@ -203,15 +336,17 @@ def run_teleop(
     recording: Path | None = None,
     x: float | None = None,
     y: float | None = None,
-    wrist_deg: tuple[float, float, float] = TELEOP_WRIST_DEG,
-    approach: Approach = "side",
+    wrist_deg: tuple[float, float, float] = FULL_TELEOP_WRIST_DEG,
+    approach: Approach = "top",
 ) -> tuple[TrialResult, World, TrajectoryLog]:
     """One full-teleoperation trial; optionally records the session to an MCAP file.
 
     The object at TELEOP_PLACEMENT (or x, y [m]) jittered by up to 2 cm and yawed up to
     0.3 rad from the seed. wrist_deg: the held J4..J6 [deg]; approach: the grasp the operator
-    aims at (``side`` for the default wrist, ``top`` for a wrist at 0; see
-    :func:`teleop_path`). subject: a name or a :class:`Subject`.
+    aims at (``top`` for the default wrist :data:`FULL_TELEOP_WRIST_DEG`, ``side`` for
+    :data:`TELEOP_WRIST_DEG`; see :func:`teleop_path`). subject: a name or a
+    :class:`Subject`. The returned log samples the tool at 30 Hz during teleoperation and
+    every 20 ms while the grasp check closes, lifts and holds.
 
     details of the result: ``subject``, ``filter``, ``wrist_deg``, ``approach``,
     ``goal_world`` (the grasp pose), ``via_world`` (the via points), ``via_reached`` (for each
@@ -237,7 +372,9 @@ def run_teleop(
     q_home = robot.state().q_arm["right"]
     ops.reset_arm(q_home[:4], robot.state().q_arm["left"][:4])
     p_obj, _ = world.object_pose(place.body_name)
-    path = teleop_path(object_name, p_obj, yaw, robot.state().q_torso, approach)
+    path = teleop_path(
+        object_name, p_obj, yaw, robot.state().q_torso, approach, wrist_deg, q_home[:4]
+    )
     goals = [*path.via, path.grasp]
     source = SimulatedOperatorSource(
         subject, seed=int(rng.integers(2**32)), goal_world=goals[0], q_arm=q_home[:4]
@@ -298,7 +435,9 @@ def run_teleop(
             log,
         )
     log.event(world.time, "close")
-    grasp = close_and_lift(robot, "right", place.body_name, monitor)
+    grasp = close_and_lift(
+        robot, "right", place.body_name, monitor, observe=lambda: log.sample(robot)
+    )
     station.finish(world.time, grasp.success, grasp.failure_reason or "lifted")
     log.event(world.time, "done")
     details.update(grasp.details)

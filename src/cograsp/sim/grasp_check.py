@@ -13,6 +13,7 @@ why:
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -90,15 +91,27 @@ class GraspMonitor:
         return None
 
 
+OBSERVE_EVERY_S = 0.02
+"""close_and_lift's ``observe`` hook runs every 20 ms, as :meth:`SimRobot.move_arm`'s does."""
+
+
 def _run_observing(
-    robot: SimRobot, seconds: float, monitor: GraspMonitor | None, every: int = 10
+    robot: SimRobot,
+    seconds: float,
+    monitor: GraspMonitor | None,
+    every: int = 10,
+    observe: Callable[[], None] | None = None,
 ) -> None:
-    n = max(1, int(round(seconds / robot.world.model.opt.timestep)))
+    dt = robot.world.model.opt.timestep
+    n = max(1, int(round(seconds / dt)))
+    every_obs = max(1, int(round(OBSERVE_EVERY_S / dt)))
     for k in range(n):
         robot.tick()
         robot.world.step(1)
         if monitor is not None and k % every == 0:
             monitor.observe()
+        if observe is not None and (k + 1) % every_obs == 0:
+            observe()
 
 
 def close_and_lift(
@@ -107,13 +120,18 @@ def close_and_lift(
     body_name: str,
     monitor: GraspMonitor,
     criteria: GraspCriteria | None = None,
+    observe: Callable[[], None] | None = None,
 ) -> GraspResult:
-    """Close the hand, lift the tool 10 cm, hold 3 s, and judge the grasp."""
+    """Close the hand, lift the tool 10 cm, hold 3 s, and judge the grasp.
+
+    observe: called every 20 ms of simulated time while the hand closes, the arm lifts and
+    holds (to log a trajectory, e.g. fig-3.7's tool frame); it must not change the world.
+    """
     c = criteria or monitor.criteria
     w = robot.world
     pre_failure = monitor.approach_failure()
     robot.command_hand(side, HandCommand.CLOSE)
-    _run_observing(robot, c.close_s, None)
+    _run_observing(robot, c.close_s, None, observe=observe)
     z0 = float(w.object_pose(body_name)[0][2])
     z_table = float(monitor.start_pos[2])
     held_at_close = w.hand_object_force(side, body_name) > 0.0
@@ -130,9 +148,11 @@ def close_and_lift(
     def track_rise() -> None:
         nonlocal max_rise
         max_rise = max(max_rise, float(w.object_pose(body_name)[0][2]) - z_table)
+        if observe is not None:
+            observe()
 
     robot.move_arm(side, q_goal, c.lift_timeout_s, track_rise, tol=float(np.deg2rad(2.0)))
-    _run_observing(robot, c.hold_s, None)
+    _run_observing(robot, c.hold_s, None, observe=observe)
     rise = float(w.object_pose(body_name)[0][2]) - z_table
     contact = w.hand_object_force(side, body_name) > 0.0
     success = rise >= c.min_rise_m and contact and pre_failure is None
