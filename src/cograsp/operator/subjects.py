@@ -9,7 +9,7 @@ Every parameter says where it comes from. Two kinds:
   misjudgement (per-trial bias along the camera ray). Calibrated ONLY against the thesis'
   full-teleoperation results: Table 3.4's r = inf row (subjects 1-5: 7, 3, 2, 3, 6 successes
   of 10) and Table 3.3's full teleoperation (can 4/10, bottle 3/10, tape 9/10; the 'default'
-  subject aims at the can's 4/10, close to the Table 3.4 mean of 4.2/10). Never against any
+  subject, grasping from above, see its entry). Never against any
   assisted result (r < inf, human-aided): those are what the simulation must *predict*.
 
 Calibration method, subjects 1-5: the simulated trial itself. Full teleoperation of the can
