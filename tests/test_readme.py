@@ -1,0 +1,42 @@
+"""Every `cograsp ...` command quoted in the README parses and names things that exist."""
+
+from __future__ import annotations
+
+import re
+import shlex
+from pathlib import Path
+
+import pytest
+
+from cograsp.cli import build_parser
+from cograsp.experiments.registry import get_experiment
+from cograsp.scenarios import get_scenario
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def _commands() -> list[str]:
+    text = README.read_text()
+    found = [" ".join(m.split()) for m in re.findall(r"`(cograsp [^`]+)`", text, flags=re.S)]
+    # Usage lines (with [options] or placeholders) are not commands.
+    return [c for c in found if not re.search(r"[\[\]]|\bID\b|\.\.\.|DIR\b", c)]
+
+
+COMMANDS = _commands()
+
+
+def test_the_readme_quotes_commands() -> None:
+    """The scan finds the README's commands (the demo, reproduce and bench examples)."""
+    assert any(c.startswith("cograsp reproduce") for c in COMMANDS)
+    assert any(c.startswith("cograsp demo") for c in COMMANDS)
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_readme_command_parses(command: str) -> None:
+    """The command line parses; its experiments and scenario are registered."""
+    args = build_parser().parse_args(shlex.split(command)[1:])
+    if args.command == "reproduce":
+        for exp_id in args.ids:
+            get_experiment(exp_id)
+    if args.command == "demo":
+        get_scenario(args.scenario)
