@@ -11,7 +11,7 @@ vertical face of the box, :func:`cograsp.scenarios.ir.ir_start_pose`). The catal
 57 x 137 mm in footprint and 120 mm tall; at theta = 0 (yaw ``BOX_BASE_YAW_DEG`` = 0) its
 57 mm wide, 120 mm tall side faces the sensors: the thesis' face read as a box standing on
 end, 57 mm across and 137 mm tall (the catalog's 120 mm). The width across the face is what
-the hand spans between its opposed thumb and its fingers (about 8 cm,
+the hand spans between its opposed thumb and its fingers (about 9 cm,
 ``model_builder.IR3_ALONG``), so the 137 mm side, which faces the sensors at theta = 90 deg,
 cannot be wrapped in this hand model. The hand's start pose is built once, for theta = 0
 (sensor 3 1 cm inside the far edge, sensor 1 inside the top edge) and kept for every theta
