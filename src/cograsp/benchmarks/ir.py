@@ -21,7 +21,8 @@ def ir_assist_tick_us(quick: bool) -> dict[str, Any]:
     """Median of one update: the GP2D120 model reads 3 true distances, then IRAssist.update.
 
     The peer is the full ir_assist arbiter cycle (ray casts, assistance, FK of the teleop
-    arm, DLS IK of the blended pose) on the tabletop scene.
+    arm, the analytic arm IK of the blended pose) on the tabletop scene, the world stepped
+    between cycles.
     """
     from cograsp.grasping.ir_assist import IRAssist
     from cograsp.sim.ir_sensor import SharpGP2D120

@@ -74,8 +74,9 @@ DEFAULT_PERIOD_S = 1.0 / 30.0
 """Period [s] assumed for the first cycle (the stations' 30 Hz, thesis 3.2)."""
 
 IK_ITERATIONS = 8
-"""DLS iterations per cycle: the increments are at most max_speed * period = 5 mm, which the
-Jacobian step resolves to ~1e-5 m in two or three iterations; 8 leaves margin."""
+"""DLS iterations per cycle where the analytic IK finds no exact solution: the increments are
+at most max_speed * period = 5 mm, which the Jacobian step resolves to ~1e-5 m in two or three
+iterations; 8 leaves margin."""
 
 
 WINDUP_POSITION_M = 0.005
@@ -154,7 +155,7 @@ class IRArbiter:
         autonomous: engaged from the start, no teleoperation (the thesis' autonomous mode).
         record: keep an :class:`IRTraceSample` per cycle in ``trace``.
         on_event: called as ``on_event(t, event_name)`` on assistance events (the beep).
-        ik_iterations: DLS iterations per cycle.
+        ik_iterations: DLS iterations per cycle (the fallback when the analytic IK fails).
         level_on_engage: on engagement, hold the tool at the side orientation nearest the
             teleoperated one (see :func:`level_side_orientation`) rather than at whatever
             tilt the operator's arm posture gave it.
