@@ -326,3 +326,47 @@ def test_fast_path_finds_minima_on_a_joint_limit(monkeypatch: pytest.MonkeyPatch
             on_limit += 1
             assert f.distance <= s.distance + 1e-9
     assert on_limit >= 3
+
+
+def test_fast_path_starts_where_the_current_j2_has_no_solution(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Where no solution at the current J2 is within the limits, the fast path starts at the
+    nearest coarse-grid J2 that has one (FAST_START_SAMPLES): it answers about half of such
+    targets, never farther than the sweep (1e-5 rad), within the limits and exact by FK."""
+    Q, T = _targets(500, 34)
+    rng = np.random.default_rng(35)
+    starts = LIMITS.clip(Q + rng.normal(0.0, 0.2, Q.shape))
+    geo = ik._geometry("right")
+    prof = ik._profile("right", geo, LIMITS, ik.DEFAULT_FREE_SAMPLES)
+    blocked = []
+    for k, (Tq, qc) in enumerate(zip(T, starts, strict=True)):
+        ctx = ik._Search(
+            ik._target(Tq, geo), geo, prof.lower, prof.upper, qc.tolist(), [1.0] * 7,
+            prof.lo, prof.hi,
+        )
+        if ik._best_at(ik._sample(float(qc[2]), geo), ctx, prof.flip) is None:
+            blocked.append(k)
+    assert len(blocked) >= 20
+    fast, sweep, used = _solve_both(monkeypatch, T[blocked], starts[blocked], LIMITS)
+    assert np.mean(used) > 0.3
+    for f, s, Tq in zip(fast, sweep, T[blocked], strict=True):
+        assert f.distance <= s.distance + 1e-5
+        assert LIMITS.contains(f.q)
+        np.testing.assert_allclose(kin.fk_arm(f.q), Tq, atol=1e-6)
+
+
+def test_fk_check_matches_kinematics() -> None:
+    """The fast path's unrolled FK check measures the same errors as pose_error of
+    kinematics.fk_arm (both arms, DH angle space in, user angles to kinematics)."""
+    rng = np.random.default_rng(36)
+    for side in ("right", "left"):
+        geo = ik._geometry(side)  # type: ignore[arg-type]
+        for _ in range(50):
+            q_dh = rng.uniform(-math.pi, math.pi, 7)
+            T = kin.fk_arm(geo.signs * q_dh, side)  # type: ignore[arg-type]
+            T_off = kin.fk_arm(geo.signs * (q_dh + rng.normal(0.0, 0.01, 7)), side)  # type: ignore[arg-type]
+            dp, dr = ik._fk_error(q_dh.tolist(), geo, T_off.tolist())
+            dp_ref, dr_ref = ik.pose_error(T, T_off)
+            assert math.isclose(dp, dp_ref, rel_tol=1e-9, abs_tol=1e-12)
+            assert math.isclose(dr, dr_ref, rel_tol=1e-6, abs_tol=1e-9)

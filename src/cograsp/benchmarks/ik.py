@@ -7,7 +7,7 @@ current joints, under two start conditions reported separately: ``near`` (the ge
 joints plus 0.2 rad noise: the usual case, a target near the current posture) and ``home``
 (q = 0, the arm hanging: far from every target, hard for a local solver such as mink).
 Targets (issue: known objects): <= 500 us per solve, >= 10x faster than mink, success >= mink's.
-The analytic solver answers about 4 in 5 ``near`` targets by its fast path (the free-angle
+The analytic solver answers about 9 in 10 ``near`` targets by its fast path (the free-angle
 iteration started at the current J2, plain float math) and the rest, and most ``home``
 targets, by its numpy sweep of the J2 range; the median is the fast path's.
 """

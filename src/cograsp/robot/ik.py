@@ -27,13 +27,14 @@ step) happens in two ways in :func:`solve_arm`, both keeping the solutions insid
 joint-limit profile, picking the one closest to the current joints in a weighted joint
 distance and verifying it by forward kinematics:
 
-- the fast path (:func:`_solve_fast`, plain float math): J2 starts at the current joints' J2,
-  the closest branch there is followed to its closest solution by a 1-D search in J2 (a
-  Gauss-Newton step on the joint paths, then parabolic steps; joint-limit crossings located
-  exactly), and a branch-and-bound check of the other branches at every sample of the
-  sweep's coarse J2 grid that could hold a closer candidate proves that none does. A target
-  near the current posture usually takes this path;
-- the sweep, when the fast path declines (nothing within the limits at the current J2, a
+- the fast path (:func:`_solve_fast`, plain float math): J2 starts at the current joints' J2
+  (or, when nothing there is within the limits, at the nearest coarse-grid J2 that has a
+  within-limit solution), the closest branch there is followed to its closest solution by a
+  1-D search in J2 (a Gauss-Newton step on the joint paths, then parabolic steps; joint-limit
+  crossings located exactly), and a branch-and-bound check of the other branches at every
+  sample of the sweep's coarse J2 grid that could hold a closer candidate proves that none
+  does. A target near the current posture usually takes this path;
+- the sweep, when the fast path declines (nothing within the limits near the current J2, a
   fold, a closer candidate elsewhere, ...): one vectorised closed-form evaluation of a coarse
   grid over the J2 range (which includes the current J2), then a plain-float 1-D search
   along the best branch (parabolic steps; where the branch ends at a fold, where two J1 or
@@ -177,7 +178,6 @@ class _ArmGeometry(NamedTuple):
     offsets_col: FloatArray  # (7, 1, 1) theta offsets, shaped for _candidates
     signs: FloatArray  # (7,) kinematics.ARM_JOINT_SIGN: DH angle = offset + sign * q
     mirrored: bool  # any sign is -1 (the left arm)
-    fk_rows: tuple[tuple[float, float, float, float], ...]  # (a, sin alpha, d, offset) x 8
 
 
 _EXPECTED_ALPHA_DEG = (90.0, 90.0, 90.0, 90.0, -90.0, 90.0, 90.0, 90.0)
@@ -221,11 +221,6 @@ def _geometry(side: Side) -> _ArmGeometry:
         offsets_col=np.array([r.theta_offset for r in rows[:7]]).reshape(7, 1, 1),
         signs=np.asarray(kinematics.ARM_JOINT_SIGN[side], dtype=float).copy(),
         mirrored=bool(np.any(np.asarray(kinematics.ARM_JOINT_SIGN[side]) < 0)),
-        # every alpha is +-90 deg (checked above): cos alpha = 0, sin alpha = +-1 exactly
-        fk_rows=tuple(
-            (float(r.a), math.copysign(1.0, r.alpha), float(r.d), float(r.theta_offset))
-            for r in rows
-        ),
     )
 
 
@@ -682,8 +677,8 @@ def _branch_angles(
 
 def _within_limits(
     q: Sequence[float],
-    lo: list[float],
-    hi: list[float],
+    lo: Sequence[float],
+    hi: Sequence[float],
     qc: list[float],
     w: list[float],
 ) -> tuple[float, list[float]] | None:
@@ -736,8 +731,8 @@ def _branch_solution(
     geo: _ArmGeometry,
     q2: float,
     branch: _Branch,
-    lo: list[float],
-    hi: list[float],
+    lo: Sequence[float],
+    hi: Sequence[float],
     qc: list[float],
     w: list[float],
 ) -> tuple[float, list[float]] | None:
@@ -821,12 +816,12 @@ class _Search(NamedTuple):
 
     tgt: _Target
     geo: _ArmGeometry
-    lower: list[float]  # (7,) joint limits [rad]
-    upper: list[float]
+    lower: Sequence[float]  # (7,) joint limits [rad]
+    upper: Sequence[float]
     qc: list[float]  # (7,) current joints [rad]
     w: list[float]  # (7,) distance weights
-    lo: list[float]  # (7,) limits widened by _LIMIT_TOL, as _within_limits takes them
-    hi: list[float]
+    lo: Sequence[float]  # (7,) limits widened by _LIMIT_TOL, as _within_limits takes them
+    hi: Sequence[float]
 
 
 def _search_context(
@@ -1456,6 +1451,82 @@ def _branch_search(
     return None
 
 
+FAST_START_SAMPLES = 6
+"""When the current J2 has no within-limit solution, the fast path starts instead at the
+nearest of this many coarse-grid J2 samples around it (nearest first) that has one (6 of the
+default grid's 3.6 deg steps: up to about 11 deg away)."""
+
+
+def _nearest_feasible(
+    grid: tuple[tuple[float, ...], tuple[_Sample, ...]],
+    ctx: _Search,
+    flip: bool,
+    x0: float,
+) -> tuple[float, list[float], _Branch] | None:
+    """The closest solution (:func:`_best_at`) at the coarse-grid J2 sample nearest to x0
+    [rad] that has one within the limits, trying the FAST_START_SAMPLES samples nearest x0 in
+    order of distance; None if none of them has one.
+
+    Only the search's starting point: the answer's quality rests, as from the current J2, on
+    the branch search and the certificate (:func:`_other_branch_closer`), which trusts the
+    branch followed between the J2 values the search saw (FAST_TRUST). That trust is what a
+    far start strains: with 12 samples (+-20 deg) the fast path answered farther than the
+    sweep on 2 of 2000 benchmark targets, with 6 (+-11 deg) on none of those nor of 6000
+    test-like ones (both arms, both profiles, 0.2-0.4 rad start noise).
+    """
+    q2s, samples = grid
+    right = bisect.bisect_left(q2s, x0)
+    left = right - 1
+    for _ in range(FAST_START_SAMPLES):
+        if left >= 0 and (right >= len(q2s) or x0 - q2s[left] <= q2s[right] - x0):
+            i, left = left, left - 1
+        elif right < len(q2s):
+            i, right = right, right + 1
+        else:
+            return None
+        found = _best_at(samples[i], ctx, flip)
+        if found is not None:
+            return found
+    return None
+
+
+class _Profile(NamedTuple):
+    """Per-limit-profile constants of the fast path (DH angle space), built once per profile
+    (:func:`_profile`); tuples, so that a cached profile cannot be changed by its users."""
+
+    lower: tuple[float, ...]  # (7,) joint limits [rad]
+    upper: tuple[float, ...]
+    lo: tuple[float, ...]  # (7,) limits widened by _LIMIT_TOL, as _within_limits takes them
+    hi: tuple[float, ...]
+    flip: bool  # whether the flipped wrist can be within the limits (_needs_flip)
+    grid: tuple[tuple[float, ...], tuple[_Sample, ...]]  # the coarse J2 grid (_grid_samples)
+
+
+_PROFILES: dict[tuple[object, ...], _Profile] = {}
+"""Cache of :func:`_profile`, keyed by side, grid size and the limits' values (not by the
+JointLimits object, whose arrays may change in place)."""
+_PROFILES_MAX = 64
+
+
+def _profile(side: Side, geo: _ArmGeometry, limits: JointLimits, free_samples: int) -> _Profile:
+    """The :class:`_Profile` of the user-space limits (7,) [rad] for one side and coarse grid
+    size, from the cache when the same values were seen before."""
+    key = (side, free_samples, *limits.lower.tolist(), *limits.upper.tolist())
+    prof = _PROFILES.get(key)
+    if prof is None:
+        dh = _dh_limits(limits, geo)
+        lower, upper = tuple(dh.lower.tolist()), tuple(dh.upper.tolist())
+        prof = _Profile(
+            lower, upper,
+            tuple(v - _LIMIT_TOL for v in lower), tuple(v + _LIMIT_TOL for v in upper),
+            _needs_flip(dh), _grid_samples(side, lower[2], upper[2], free_samples),
+        )
+        if len(_PROFILES) >= _PROFILES_MAX:
+            _PROFILES.clear()
+        _PROFILES[key] = prof
+    return prof
+
+
 class _FastSolution(NamedTuple):
     """An answer of :func:`_solve_fast` (DH angle space)."""
 
@@ -1467,21 +1538,20 @@ class _FastSolution(NamedTuple):
 
 
 def _solve_fast(
-    side: Side,
     tgt: _Target,
     geo: _ArmGeometry,
     rows: list[list[float]],
-    limits: JointLimits,
+    prof: _Profile,
     qc: list[float],
     w: list[float],
-    free_samples: int,
     trust: float = FAST_TRUST,
 ) -> _FastSolution | None:
     """solve_arm's fast path, in plain float math: the thesis' ikfast-like iteration of the
     free angle J2, started at the current joints' J2 instead of swept over its range.
 
     1. The closest within-limit solution at J2 = the current J2 (clipped into its limits),
-       all branches (:func:`_best_at`).
+       all branches (:func:`_best_at`); if there is none, at the nearest coarse-grid J2 that
+       has one (:func:`_nearest_feasible`, FAST_START_SAMPLES samples at most).
     2. The closest solution along its branch from there (:func:`_branch_search`): a minimum
        inside the J2 interval the branch stays within the limits, or on its end (cost f*).
     3. The check that no grid candidate is closer (:func:`_other_branch_closer`): the other
@@ -1492,23 +1562,24 @@ def _solve_fast(
        targets near the current posture (tests compare with the sweep).
     4. The FK check (POSITION_TOLERANCE, ORIENTATION_TOLERANCE).
 
-    rows: the target pose as T.tolist(); limits, qc (7,) [rad], w (7,): DH angle space;
-    free_samples: the sweep's coarse grid size. Returns None when a step declines: solve_arm
-    then runs the sweep.
+    rows: the target pose as T.tolist(); prof: the limit profile's constants
+    (:func:`_profile`, with the sweep's coarse grid); qc (7,) [rad], w (7,): DH angle space.
+    Returns None when a step declines: solve_arm then runs the sweep.
     """
-    lower, upper = limits.lower.tolist(), limits.upper.tolist()
-    flip = _needs_flip(limits)
+    lower, upper, flip, grid = prof.lower, prof.upper, prof.flip, prof.grid
     x0 = min(max(qc[2], lower[2]), upper[2])
-    ctx = _search_context(tgt, geo, lower, upper, qc, w)
+    ctx = _Search(tgt, geo, lower, upper, qc, w, prof.lo, prof.hi)
     start = _best_at(_sample(x0, geo), ctx, flip)
-    if start is None:
-        return None
+    if start is None:  # nothing within the limits at the current J2: the nearest grid J2
+        start = _nearest_feasible(grid, ctx, flip, x0)
+        if start is None:
+            return None
+        x0 = start[1][2]
     f0, q0, branch = start
     found = _branch_search(ctx, branch, x0, f0, q0)
     if found is None:
         return None
     f_best, q_best = found.cost, found.q
-    grid = _grid_samples(side, lower[2], upper[2], free_samples)
     # A grid sample of the branch so near the minimum that the search's tolerance cannot
     # tell them apart may be closer by up to FAST_FTOL: take it then (the sweep would).
     i = bisect.bisect_left(grid[0], found.q2)
@@ -1540,38 +1611,69 @@ def _fk_error(
     q: (7,) DH-space joint angles [rad]. A modified-DH row Rx(alpha) Tx(a) Rz(th) Tz(d) with
     alpha = +-90 deg (sa = sin alpha = +-1, cos alpha = 0; :func:`_geometry` checks) maps the
     frame's axes (X, Y, Z) and origin p to (ct X + sa st Z, sa ct Z - st X, -sa Y) and
-    p + a X - sa d Y.
+    p + a X - sa d Y. Unrolled over the A2 table's 8 rows, skipping the lengths that
+    :func:`_geometry` checks are zero (only d0, a2, d2, a3, d4 and d_tool are not; row 4 has
+    alpha = -90 deg, the others +90 deg; the tool row is fixed with no offset).
+    Returns (position error [m], orientation error [rad]).
     """
-    x0, x1, x2 = 1.0, 0.0, 0.0
-    y0, y1, y2 = 0.0, 1.0, 0.0
-    z0, z1, z2 = 0.0, 0.0, 1.0
-    p0 = p1 = p2 = 0.0
-    for (a, sa, d, off), qi in zip(geo.fk_rows, (*q, 0.0), strict=True):
-        if a:
-            p0, p1, p2 = p0 + a * x0, p1 + a * x1, p2 + a * x2
-        if d:
-            sd = sa * d
-            p0, p1, p2 = p0 - sd * y0, p1 - sd * y1, p2 - sd * y2
-        th = off + qi
+    off0, off1, off2, off3, off4, off5, off6 = geo.offsets
+    q0, q1, q2, q3, q4, q5, q6 = q
+    # row 0 (from the identity): p = -d0 Y; X, Y, Z = (ct, 0, st), (-st, 0, ct), (0, -1, 0)
+    ct, st = math.cos(off0 + q0), math.sin(off0 + q0)
+    p0, p1, p2 = 0.0, -geo.d0, 0.0
+    x0, x1, x2, y0, y1, y2, z0, z1, z2 = ct, 0.0, st, -st, 0.0, ct, 0.0, -1.0, 0.0
+    # row 1 (a = d = 0, alpha = 90 deg)
+    ct, st = math.cos(off1 + q1), math.sin(off1 + q1)
+    x0, x1, x2, y0, y1, y2, z0, z1, z2 = (
+        ct * x0 + st * z0, ct * x1 + st * z1, ct * x2 + st * z2,
+        ct * z0 - st * x0, ct * z1 - st * x1, ct * z2 - st * x2,
+        -y0, -y1, -y2,
+    )
+    # row 2 (a2, d2, alpha = 90 deg)
+    a, d = geo.a2, geo.d2
+    p0, p1, p2 = p0 + a * x0 - d * y0, p1 + a * x1 - d * y1, p2 + a * x2 - d * y2
+    ct, st = math.cos(off2 + q2), math.sin(off2 + q2)
+    x0, x1, x2, y0, y1, y2, z0, z1, z2 = (
+        ct * x0 + st * z0, ct * x1 + st * z1, ct * x2 + st * z2,
+        ct * z0 - st * x0, ct * z1 - st * x1, ct * z2 - st * x2,
+        -y0, -y1, -y2,
+    )
+    # row 3 (a3, d = 0, alpha = 90 deg)
+    a = geo.a3
+    p0, p1, p2 = p0 + a * x0, p1 + a * x1, p2 + a * x2
+    ct, st = math.cos(off3 + q3), math.sin(off3 + q3)
+    x0, x1, x2, y0, y1, y2, z0, z1, z2 = (
+        ct * x0 + st * z0, ct * x1 + st * z1, ct * x2 + st * z2,
+        ct * z0 - st * x0, ct * z1 - st * x1, ct * z2 - st * x2,
+        -y0, -y1, -y2,
+    )
+    # row 4 (a = 0, d4, alpha = -90 deg): p + d4 Y; X, Y, Z = ct X - st Z, -ct Z - st X, Y
+    d = geo.d4
+    p0, p1, p2 = p0 + d * y0, p1 + d * y1, p2 + d * y2
+    ct, st = math.cos(off4 + q4), math.sin(off4 + q4)
+    x0, x1, x2, y0, y1, y2, z0, z1, z2 = (
+        ct * x0 - st * z0, ct * x1 - st * z1, ct * x2 - st * z2,
+        -ct * z0 - st * x0, -ct * z1 - st * x1, -ct * z2 - st * x2,
+        y0, y1, y2,
+    )
+    # rows 5 and 6 (a = d = 0, alpha = 90 deg): the wrist centre stays put
+    for th in (off5 + q5, off6 + q6):
         ct, st = math.cos(th), math.sin(th)
-        if sa > 0.0:
-            x0, x1, x2, y0, y1, y2, z0, z1, z2 = (
-                ct * x0 + st * z0, ct * x1 + st * z1, ct * x2 + st * z2,
-                ct * z0 - st * x0, ct * z1 - st * x1, ct * z2 - st * x2,
-                -y0, -y1, -y2,
-            )
-        else:
-            x0, x1, x2, y0, y1, y2, z0, z1, z2 = (
-                ct * x0 - st * z0, ct * x1 - st * z1, ct * x2 - st * z2,
-                -ct * z0 - st * x0, -ct * z1 - st * x1, -ct * z2 - st * x2,
-                y0, y1, y2,
-            )
+        x0, x1, x2, y0, y1, y2, z0, z1, z2 = (
+            ct * x0 + st * z0, ct * x1 + st * z1, ct * x2 + st * z2,
+            ct * z0 - st * x0, ct * z1 - st * x1, ct * z2 - st * x2,
+            -y0, -y1, -y2,
+        )
+    # row 7, the tool (d_tool, alpha = 90 deg, th = 0): p - d_tool Y; X, Y, Z = X, Z, -Y
+    d = geo.d_tool
+    p0, p1, p2 = p0 - d * y0, p1 - d * y1, p2 - d * y2
     (t00, t01, t02, t03), (t10, t11, t12, t13), (t20, t21, t22, t23) = rows[:3]
-    dp = math.sqrt((p0 - t03) ** 2 + (p1 - t13) ** 2 + (p2 - t23) ** 2)
+    e0, e1, e2 = p0 - t03, p1 - t13, p2 - t23
+    dp = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
     e = (
         (x0 - t00) ** 2 + (x1 - t10) ** 2 + (x2 - t20) ** 2
-        + (y0 - t01) ** 2 + (y1 - t11) ** 2 + (y2 - t21) ** 2
-        + (z0 - t02) ** 2 + (z1 - t12) ** 2 + (z2 - t22) ** 2
+        + (z0 - t01) ** 2 + (z1 - t11) ** 2 + (z2 - t21) ** 2
+        + (y0 + t02) ** 2 + (y1 + t12) ** 2 + (y2 + t22) ** 2
     )
     return dp, 2.0 * math.asin(min(1.0, math.sqrt(e / 8.0)))
 
@@ -1594,8 +1696,9 @@ def solve_arm(
     free_angle: if given, J2 is held at this value [rad] instead of swept.
     weights: (7,) weights of the joint distance sqrt(sum w (q - q_current)^2) (default ones).
 
-    First the fast path (:func:`_solve_fast`): J2 from the current J2 along the closest branch
-    there, accepted when no other branch has a closer candidate on the coarse grid. Else the
+    First the fast path (:func:`_solve_fast`): J2 from the current J2 (or the nearest coarse-grid
+    J2 with a within-limit solution) along the closest branch there, accepted when no other
+    branch has a closer candidate on the coarse grid. Else the
     sweep of the coarse grid; when it finds no solution, fine grids around the candidates that
     miss the limits by the least, then one FALLBACK_FACTOR times finer uniform grid, are tried
     (narrow feasible J2 windows). The answer is never farther from q_current than any
@@ -1635,7 +1738,6 @@ def solve_arm(
             )
     user_limits = limits
     if geo.mirrored:  # solve in DH angle space (sign * q), map the answer back
-        limits = _dh_limits(limits, geo)
         qc = geo.signs * qc
         qc_list = qc.tolist()
         free_angle = None if free_angle is None else float(geo.signs[2] * free_angle)
@@ -1645,7 +1747,8 @@ def solve_arm(
         # Uneven weights (a joint weighted 0) can flatten the distance along a branch into
         # several minima: then the fast path trusts its search nowhere beyond what it saw.
         trust = FAST_TRUST if weights is None else 0.0
-        fast = _solve_fast(side, tgt, geo, rows, limits, qc_list, w_list, free_samples, trust)
+        prof = _profile(side, geo, user_limits, free_samples)
+        fast = _solve_fast(tgt, geo, rows, prof, qc_list, w_list, trust)
         if fast is not None:
             q = np.array(fast.q)
             if geo.mirrored:
@@ -1655,6 +1758,7 @@ def solve_arm(
                 float(q[2]), fast.n_candidates,
             )
 
+    limits = _dh_limits(limits, geo)  # the sweep, in DH angle space too
     bounds = _bounds(limits, qc, w)
     lo2, hi2 = float(limits.lower[2]), float(limits.upper[2])
     if free_angle is not None:
