@@ -228,3 +228,16 @@ def test_database_from_the_catalog() -> None:
 
     database = ModelDatabase.from_catalog()
     assert set(database.names) == {spec.name for spec in catalog.CATALOG.values()}
+
+
+def test_catalog_database_is_built_once_per_catalog(monkeypatch) -> None:
+    """from_catalog returns the same database again, and a new one for a changed catalog."""
+    from cograsp.grasping import catalog as cat
+    from cograsp.perception.recognition import ModelDatabase
+
+    a = ModelDatabase.from_catalog()
+    assert ModelDatabase.from_catalog() is a
+    smaller = {k: v for k, v in cat.CATALOG.items() if k != "marker"}
+    monkeypatch.setattr(cat, "CATALOG", smaller)
+    b = ModelDatabase.from_catalog()
+    assert b is not a and "marker" not in b.names and "marker" in a.names

@@ -39,7 +39,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -602,6 +602,10 @@ class _PackedModels:
         return idx.reshape(shape), d.reshape(shape)
 
 
+_CATALOG_DATABASES: dict[tuple[Any, ...], ModelDatabase] = {}
+"""ModelDatabase.from_catalog's per-process cache, keyed by spacing and catalog content."""
+
+
 @dataclass(frozen=True, eq=False)
 class ModelDatabase:
     """The known objects, by name."""
@@ -627,12 +631,24 @@ class ModelDatabase:
 
     @classmethod
     def from_catalog(cls, spacing_m: float = DEFAULT_SPACING_M) -> ModelDatabase:
-        """Models of every object in ``cograsp.grasping.catalog.CATALOG``."""
+        """Models of every object in ``cograsp.grasping.catalog.CATALOG``.
+
+        Built once per process for each spacing and catalog content (~1.3 s: every trial's
+        table perception asked for it anew); the specs are frozen, so a changed catalog is a
+        new key and never gets a stale database. The database is read-only.
+        """
         try:
             from cograsp.grasping.catalog import CATALOG
         except ImportError as exc:  # the catalog is another module's; say what is missing
             raise CograspError(f"no object catalog: cograsp.grasping.catalog ({exc})") from exc
-        return cls.from_specs(CATALOG, spacing_m)
+        key = (float(spacing_m), tuple(CATALOG.items()))
+        try:
+            cached = _CATALOG_DATABASES.get(key)
+        except TypeError:  # an unhashable spec: build without caching
+            return cls.from_specs(CATALOG, spacing_m)
+        if cached is None:
+            cached = _CATALOG_DATABASES[key] = cls.from_specs(CATALOG, spacing_m)
+        return cached
 
     @property
     def names(self) -> tuple[str, ...]:
