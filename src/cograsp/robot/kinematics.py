@@ -23,6 +23,7 @@ This module is the single source of the robot's geometry: the MJCF model is gene
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -65,7 +66,8 @@ class DHRow:
 
 
 def _row(a: float, alpha_deg: float, d: float, offset_deg: float) -> DHRow:
-    return DHRow(a, np.deg2rad(alpha_deg), d, np.deg2rad(offset_deg))
+    # Plain floats: numpy scalars make every scalar use of a row several times slower.
+    return DHRow(float(a), math.radians(alpha_deg), float(d), math.radians(offset_deg))
 
 
 ARM_JOINTS = ("j0", "j1", "j2", "j3", "j4", "j5", "j6")
