@@ -35,6 +35,9 @@ TABLE_TOP_Z = 0.70  # m, scene_tabletop.xml
 HAND_ACTUATORS = ("j0", "j1", "j2", "j3", "j4")
 
 ObjectMotion = Callable[[float], tuple[FloatArray, FloatArray]]
+
+WAKE_SPEED_M_S = 1e-3
+"""Downward speed [m/s] given to an object whose scripted motion starts or ends, to wake it."""
 """A scripted object trajectory: t [s] -> (pos (3,) [m], quat_wxyz (4,)) in the world frame."""
 
 
@@ -155,6 +158,7 @@ class World:
         self.model: mujoco.MjModel = spec.compile()
         self.data = mujoco.MjData(self.model)
         self._motions: dict[str, ObjectMotion] = {}
+        self._sleep_policy: dict[str, int] = {}  # of objects under a scripted motion
         self.arms = {side: self._arm_index(side) for side in ("right", "left")}
         m = self.model
         self.torso_qpos = np.array([m.jnt_qposadr[m.joint(f"torso_j{i}").id] for i in range(3)])
@@ -232,11 +236,25 @@ class World:
         mujoco.mj_forward(m, d)
 
     def set_object_motion(self, body_name: str, motion: ObjectMotion | None) -> None:
-        """Move an object kinematically along ``motion`` (None: let physics move it)."""
+        """Move an object kinematically along ``motion`` (None: let physics move it).
+
+        A scripted object never sleeps: MuJoCo's island sleeping puts a body resting before
+        its motion starts (or held still) to sleep, and a sleeping body whose pose is written
+        from outside takes part in no contact. On release the body gets its sleep policy back
+        and a 1 mm/s nudge that wakes it.
+        """
         self._check_object(body_name)
+        m, d = self.model, self.data
+        tree = int(m.body_treeid[self._obj_body[body_name]])
         if motion is None:
-            self._motions.pop(body_name, None)
+            if self._motions.pop(body_name, None) is not None:
+                m.tree_sleep_policy[tree] = self._sleep_policy.pop(body_name)
+                d.qvel[self._obj_dof[body_name] + 2] -= WAKE_SPEED_M_S
         else:
+            if body_name not in self._motions:
+                self._sleep_policy[body_name] = int(m.tree_sleep_policy[tree])
+                m.tree_sleep_policy[tree] = int(mujoco.mjtSleepPolicy.mjSLEEP_NEVER)
+                d.qvel[self._obj_dof[body_name] + 2] -= WAKE_SPEED_M_S
             self._motions[body_name] = motion
 
     def step(self, n: int = 1) -> None:
