@@ -97,8 +97,7 @@ def test_via_point_before_grasp(trial: tuple[TrialResult, TrajectoryLog]) -> Non
 def test_log_covers_close_lift_and_hold(trial: tuple[TrialResult, TrajectoryLog]) -> None:
     """The tool log runs on through the grasp check (close 1 s, lift, hold 3 s) every 20 ms."""
     result, log = trial
-    if result.details["closed_at_s"] is None:
-        pytest.skip("the operator did not close the hand in this trial")
+    assert result.details["closed_at_s"] is not None, "the seeded trial closes the hand"
     t_close = next(t for t, e in log.events if e == "close")
     t = np.asarray(log.t)
     after = t[t > t_close + 1e-9]

@@ -14,7 +14,7 @@ from cograsp.operator.recording import RecordingWriter
 from cograsp.operator.skeleton import SkeletonFrame
 from cograsp.robot import kinematics as kin
 from cograsp.robot.ik import WholeBodyIKSolution, solve_arm, solve_with_torso
-from cograsp.sim.grasp_check import GraspMonitor
+from cograsp.sim.grasp_check import GraspMonitor, GraspResult
 from cograsp.sim.robot import SimRobot
 from cograsp.sim.world import ObjectPlacement
 from cograsp.stations.messages import OperatorCommand
@@ -23,6 +23,7 @@ from cograsp.stations.robot_station import RobotStation
 
 __all__ = [
     "OperatorCycle",
+    "finish_with_grasp",
     "jittered_placement",
     "hold_wrist",
     "TrialResult",
@@ -112,6 +113,17 @@ def move_arm(
             log.sample(robot, side)
 
     return robot.move_arm(side, q_goal, timeout_s, observe, q_torso=q_torso)
+
+
+def finish_with_grasp(station: RobotStation, t: float, grasp: GraspResult,
+                      details: dict[str, Any], log: TrajectoryLog | None = None) -> None:
+    """End a trial after the grasp check: the station's last mode change, the log's "done"
+    event, and the grasp's numbers (``rise_m`` and the check's details) in ``details``."""
+    station.finish(t, grasp.success, grasp.failure_reason or "lifted")
+    if log is not None:
+        log.event(t, "done")
+    details.update(grasp.details)
+    details["rise_m"] = grasp.rise_m
 
 
 def hold_wrist(robot: SimRobot, wrist_rad: FloatArray, side: kin.Side = "right") -> None:

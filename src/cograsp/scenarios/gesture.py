@@ -45,6 +45,7 @@ from cograsp.scenarios.common import (
     OperatorCycle,
     TrajectoryLog,
     TrialResult,
+    finish_with_grasp,
     hold_wrist,
     jittered_placement,
     shoulder_position,
@@ -285,10 +286,7 @@ def run_gesture(
         return result, world, log
     log.event(world.time, "lift")
     grasp = close_and_lift(robot, "right", goal_body, monitor)
-    station.finish(world.time, grasp.success, grasp.failure_reason or "lifted")
-    log.event(world.time, "done")
-    details.update(grasp.details)
-    details["rise_m"] = grasp.rise_m
+    finish_with_grasp(station, world.time, grasp, details, log)
     details["total_s"] = world.time
     details["wall_time_s"] = time.perf_counter() - wall
     return (

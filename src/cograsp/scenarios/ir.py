@@ -69,6 +69,7 @@ from cograsp.scenarios.common import (
     OperatorCycle,
     TrajectoryLog,
     TrialResult,
+    finish_with_grasp,
     hold_wrist,
     jittered_placement,
     solve_tool_pose,
@@ -375,10 +376,7 @@ def run_ir_autonomous(
         return out
     log.event(world.time, "close")
     grasp = close_and_lift(robot, "right", place.body_name, monitor)
-    station.finish(world.time, grasp.success, grasp.failure_reason or "lifted")
-    log.event(world.time, "done")
-    details.update(grasp.details)
-    details["rise_m"] = grasp.rise_m
+    finish_with_grasp(station, world.time, grasp, details, log)
     details["wall_time_s"] = time.perf_counter() - wall
     out.result = TrialResult("ir_autonomous", object_name, grasp.success, world.time - t0,
                              grasp.failure_reason, seed, details)
@@ -651,9 +649,8 @@ def run_ir_session(
                 "wall_time_s": time.perf_counter() - wall}
         return trial(TrialResult("ir", object_name, False, world.time, reason, seed, info))
     grasp = close_and_lift(robot, "right", place.body_name, monitor)
-    station.finish(world.time, grasp.success, grasp.failure_reason or "lifted")
-    details.update(grasp.details)
-    details.update({"rise_m": grasp.rise_m, "tool_at_end": world.tool_pose("right")[:3, 3].tolist(),
+    finish_with_grasp(station, world.time, grasp, details)
+    details.update({"tool_at_end": world.tool_pose("right")[:3, 3].tolist(),
                     "wall_time_s": time.perf_counter() - wall})
     return trial(TrialResult("ir", object_name, grasp.success, world.time, grasp.failure_reason,
                              seed, details))

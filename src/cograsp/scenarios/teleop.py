@@ -87,6 +87,7 @@ from cograsp.scenarios.common import (
     OperatorCycle,
     TrajectoryLog,
     TrialResult,
+    finish_with_grasp,
     hold_wrist,
     jittered_placement,
     shoulder_position,
@@ -438,10 +439,7 @@ def run_teleop(
     grasp = close_and_lift(
         robot, "right", place.body_name, monitor, observe=lambda: log.sample(robot)
     )
-    station.finish(world.time, grasp.success, grasp.failure_reason or "lifted")
-    log.event(world.time, "done")
-    details.update(grasp.details)
-    details["rise_m"] = grasp.rise_m
+    finish_with_grasp(station, world.time, grasp, details, log)
     details["tool_at_end"] = world.tool_pose("right")[:3, 3].tolist()
     details["wall_time_s"] = time.perf_counter() - wall
     return (
