@@ -72,13 +72,20 @@ TORSO_LIMITS_DEG = (
     (-5.0, 29.0),
 )
 
-HAND_LIMITS_DEG = {  # H2R2 phalanx ranges (meka-robot.md)
+HAND_LIMITS_DEG = {  # H2R2 phalanx ranges (meka-robot.md), flexion positive
     "thumb_roll": (3.0, 132.0),  # actuator J0, directly driven
     "thumb_abduction": (-40.0, 15.0),
     "thumb_flexion": (-81.0, 81.0),
     "finger_base": (-7.0, 37.0),
-    "finger_middle": (-35.0, 35.0),
-    "finger_tip": (-34.0, 34.0),
+    # The H2R2 files give the middle and tip phalanges +-35 and +-34 deg: spans of 70 and
+    # 68 deg about a zero at mid-travel. A tendon-curled interphalangeal joint does not bend
+    # backward by 35 deg, so the model puts each span from straight (0 .. 70, 0 .. 68): the
+    # finger then curls 175 deg in all, as the H2's fingers wrap a can in Meka's pictures,
+    # instead of 106 deg. Measured with the old reading (autonomous IR side grasps of the
+    # Table 3.5 box at 0-135 deg, 7 yaws): 3/7; with this one 5/7 (7/7 with the datasheet's
+    # thumb base, model_builder.THUMB_BASE).
+    "finger_middle": (0.0, 70.0),
+    "finger_tip": (0.0, 68.0),
 }
 
 

@@ -67,11 +67,17 @@ FINGER_BASE_Z = 0.101 - 0.04414  # finger bases 0.101 m past the mount = 0.057 p
 FINGER_SPREAD = (-0.028, 0.0, 0.028)  # index, middle, ring along tool x (right hand)
 PHALANX_LENGTH = (0.044, 0.032, 0.022)  # proximal, middle (meka-robot.md); distal assumed
 FINGER_RADIUS = 0.009
-THUMB_BASE = (-0.030, 0.012, -0.020)  # near (-0.02, 0.028, -0.03) of the H2 mount frame
+THUMB_BASE = (-0.028, 0.020, -0.014)
+"""The thumb base in the tool frame [m]: meka-robot.md's (-0.02, 0.028, -0.03) in the H2 mount
+frame, whose y runs against tool x (the finger spread), x against tool y (the thumb sits on the
+palm side) and z = -(tool z + 0.04414). (Until Dec 2026 the model had (-0.030, 0.012, -0.020):
+the thumb's 62 mm then fell short of the palm hollow, and the Table 3.5 box at 45 and 135 deg
+slipped; with the datasheet's base it is held, 7/7 yaws from 0 to 135 deg.)"""
 THUMB_LENGTH = (0.018, 0.044)  # meka-robot.md
 # Tendon travel 0-300 deg (thesis Table 3.2) spread over a finger's summed phalanx travel
-# (37 + 35 + 34 deg), so one motor-shaft radian curls each joint by 1/TENDON_RATIO rad.
-TENDON_RATIO = 300.0 / (37.0 + 35.0 + 34.0)
+# (37 + 70 + 68 deg, limits.HAND_LIMITS_DEG), so one motor-shaft radian curls each joint by
+# 1/TENDON_RATIO rad.
+TENDON_RATIO = 300.0 / (37.0 + 70.0 + 68.0)
 FINGER_STIFFNESS = 0.02  # N m / rad, passive return springs of the phalanges (assumed)
 FINGER_DAMPING = 0.01
 FINGER_ARMATURE = 2e-4  # reflected tendon-motor inertia (assumed)

@@ -86,10 +86,10 @@
                                 <joint name="right_hand_index_base" class="finger" range="-0.122173 0.645772"/>
                                 <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.035" mass="0.025"/>
                                 <body name="right_hand_index_1" pos="0 0 0.044">
-                                  <joint name="right_hand_index_middle" class="finger" range="-0.610865 0.610865"/>
+                                  <joint name="right_hand_index_middle" class="finger" range="0 1.22173"/>
                                   <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.023" mass="0.015"/>
                                   <body name="right_hand_index_2" pos="0 0 0.032">
-                                    <joint name="right_hand_index_tip" class="finger" range="-0.593412 0.593412"/>
+                                    <joint name="right_hand_index_tip" class="finger" range="0 1.18682"/>
                                     <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.013" mass="0.01"/>
                                   </body>
                                 </body>
@@ -98,10 +98,10 @@
                                 <joint name="right_hand_middle_base" class="finger" range="-0.122173 0.645772"/>
                                 <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.035" mass="0.025"/>
                                 <body name="right_hand_middle_1" pos="0 0 0.044">
-                                  <joint name="right_hand_middle_middle" class="finger" range="-0.610865 0.610865"/>
+                                  <joint name="right_hand_middle_middle" class="finger" range="0 1.22173"/>
                                   <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.023" mass="0.015"/>
                                   <body name="right_hand_middle_2" pos="0 0 0.032">
-                                    <joint name="right_hand_middle_tip" class="finger" range="-0.593412 0.593412"/>
+                                    <joint name="right_hand_middle_tip" class="finger" range="0 1.18682"/>
                                     <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.013" mass="0.01"/>
                                   </body>
                                 </body>
@@ -110,15 +110,15 @@
                                 <joint name="right_hand_ring_base" class="finger" range="-0.122173 0.645772"/>
                                 <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.035" mass="0.025"/>
                                 <body name="right_hand_ring_1" pos="0 0 0.044">
-                                  <joint name="right_hand_ring_middle" class="finger" range="-0.610865 0.610865"/>
+                                  <joint name="right_hand_ring_middle" class="finger" range="0 1.22173"/>
                                   <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.023" mass="0.015"/>
                                   <body name="right_hand_ring_2" pos="0 0 0.032">
-                                    <joint name="right_hand_ring_tip" class="finger" range="-0.593412 0.593412"/>
+                                    <joint name="right_hand_ring_tip" class="finger" range="0 1.18682"/>
                                     <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.013" mass="0.01"/>
                                   </body>
                                 </body>
                               </body>
-                              <body name="right_hand_thumb_0" pos="-0.03 0.012 -0.02">
+                              <body name="right_hand_thumb_0" pos="-0.028 0.02 -0.014">
                                 <joint name="right_hand_thumb_roll" class="finger" axis="0 0 -1" range="0.0523599 2.30383" stiffness="0" armature="0.002" damping="0.05"/>
                                 <geom class="hand_col" type="sphere" size="0.011" mass="0.02"/>
                                 <body name="right_hand_thumb_1" pos="0 0 0">
@@ -176,10 +176,10 @@
                                 <joint name="left_hand_index_base" class="finger" range="-0.122173 0.645772"/>
                                 <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.035" mass="0.025"/>
                                 <body name="left_hand_index_1" pos="0 0 0.044">
-                                  <joint name="left_hand_index_middle" class="finger" range="-0.610865 0.610865"/>
+                                  <joint name="left_hand_index_middle" class="finger" range="0 1.22173"/>
                                   <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.023" mass="0.015"/>
                                   <body name="left_hand_index_2" pos="0 0 0.032">
-                                    <joint name="left_hand_index_tip" class="finger" range="-0.593412 0.593412"/>
+                                    <joint name="left_hand_index_tip" class="finger" range="0 1.18682"/>
                                     <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.013" mass="0.01"/>
                                   </body>
                                 </body>
@@ -188,10 +188,10 @@
                                 <joint name="left_hand_middle_base" class="finger" range="-0.122173 0.645772"/>
                                 <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.035" mass="0.025"/>
                                 <body name="left_hand_middle_1" pos="0 0 0.044">
-                                  <joint name="left_hand_middle_middle" class="finger" range="-0.610865 0.610865"/>
+                                  <joint name="left_hand_middle_middle" class="finger" range="0 1.22173"/>
                                   <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.023" mass="0.015"/>
                                   <body name="left_hand_middle_2" pos="0 0 0.032">
-                                    <joint name="left_hand_middle_tip" class="finger" range="-0.593412 0.593412"/>
+                                    <joint name="left_hand_middle_tip" class="finger" range="0 1.18682"/>
                                     <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.013" mass="0.01"/>
                                   </body>
                                 </body>
@@ -200,15 +200,15 @@
                                 <joint name="left_hand_ring_base" class="finger" range="-0.122173 0.645772"/>
                                 <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.035" mass="0.025"/>
                                 <body name="left_hand_ring_1" pos="0 0 0.044">
-                                  <joint name="left_hand_ring_middle" class="finger" range="-0.610865 0.610865"/>
+                                  <joint name="left_hand_ring_middle" class="finger" range="0 1.22173"/>
                                   <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.023" mass="0.015"/>
                                   <body name="left_hand_ring_2" pos="0 0 0.032">
-                                    <joint name="left_hand_ring_tip" class="finger" range="-0.593412 0.593412"/>
+                                    <joint name="left_hand_ring_tip" class="finger" range="0 1.18682"/>
                                     <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.013" mass="0.01"/>
                                   </body>
                                 </body>
                               </body>
-                              <body name="left_hand_thumb_0" pos="0.03 0.012 -0.02">
+                              <body name="left_hand_thumb_0" pos="0.028 0.02 -0.014">
                                 <joint name="left_hand_thumb_roll" class="finger" axis="0 0 1" range="0.0523599 2.30383" stiffness="0" armature="0.002" damping="0.05"/>
                                 <geom class="hand_col" type="sphere" size="0.011" mass="0.02"/>
                                 <body name="left_hand_thumb_1" pos="0 0 0">
@@ -235,14 +235,14 @@
     </body>
   </worldbody>
   <tendon>
-    <fixed name="right_hand_j2"><joint joint="right_hand_index_base" coef="2.83019"/><joint joint="right_hand_index_middle" coef="2.83019"/><joint joint="right_hand_index_tip" coef="2.83019"/></fixed>
-    <fixed name="right_hand_j3"><joint joint="right_hand_middle_base" coef="2.83019"/><joint joint="right_hand_middle_middle" coef="2.83019"/><joint joint="right_hand_middle_tip" coef="2.83019"/></fixed>
-    <fixed name="right_hand_j4"><joint joint="right_hand_ring_base" coef="2.83019"/><joint joint="right_hand_ring_middle" coef="2.83019"/><joint joint="right_hand_ring_tip" coef="2.83019"/></fixed>
-    <fixed name="right_hand_j1"><joint joint="right_hand_thumb_flex1" coef="2.83019"/><joint joint="right_hand_thumb_flex2" coef="2.83019"/></fixed>
-    <fixed name="left_hand_j2"><joint joint="left_hand_index_base" coef="2.83019"/><joint joint="left_hand_index_middle" coef="2.83019"/><joint joint="left_hand_index_tip" coef="2.83019"/></fixed>
-    <fixed name="left_hand_j3"><joint joint="left_hand_middle_base" coef="2.83019"/><joint joint="left_hand_middle_middle" coef="2.83019"/><joint joint="left_hand_middle_tip" coef="2.83019"/></fixed>
-    <fixed name="left_hand_j4"><joint joint="left_hand_ring_base" coef="2.83019"/><joint joint="left_hand_ring_middle" coef="2.83019"/><joint joint="left_hand_ring_tip" coef="2.83019"/></fixed>
-    <fixed name="left_hand_j1"><joint joint="left_hand_thumb_flex1" coef="2.83019"/><joint joint="left_hand_thumb_flex2" coef="2.83019"/></fixed>
+    <fixed name="right_hand_j2"><joint joint="right_hand_index_base" coef="1.71429"/><joint joint="right_hand_index_middle" coef="1.71429"/><joint joint="right_hand_index_tip" coef="1.71429"/></fixed>
+    <fixed name="right_hand_j3"><joint joint="right_hand_middle_base" coef="1.71429"/><joint joint="right_hand_middle_middle" coef="1.71429"/><joint joint="right_hand_middle_tip" coef="1.71429"/></fixed>
+    <fixed name="right_hand_j4"><joint joint="right_hand_ring_base" coef="1.71429"/><joint joint="right_hand_ring_middle" coef="1.71429"/><joint joint="right_hand_ring_tip" coef="1.71429"/></fixed>
+    <fixed name="right_hand_j1"><joint joint="right_hand_thumb_flex1" coef="1.71429"/><joint joint="right_hand_thumb_flex2" coef="1.71429"/></fixed>
+    <fixed name="left_hand_j2"><joint joint="left_hand_index_base" coef="1.71429"/><joint joint="left_hand_index_middle" coef="1.71429"/><joint joint="left_hand_index_tip" coef="1.71429"/></fixed>
+    <fixed name="left_hand_j3"><joint joint="left_hand_middle_base" coef="1.71429"/><joint joint="left_hand_middle_middle" coef="1.71429"/><joint joint="left_hand_middle_tip" coef="1.71429"/></fixed>
+    <fixed name="left_hand_j4"><joint joint="left_hand_ring_base" coef="1.71429"/><joint joint="left_hand_ring_middle" coef="1.71429"/><joint joint="left_hand_ring_tip" coef="1.71429"/></fixed>
+    <fixed name="left_hand_j1"><joint joint="left_hand_thumb_flex1" coef="1.71429"/><joint joint="left_hand_thumb_flex2" coef="1.71429"/></fixed>
   </tendon>
   <equality>
     <joint name="torso_slave_pitch" joint1="torso_j2" joint2="torso_j1" polycoef="0 1 0 0 0"/>
