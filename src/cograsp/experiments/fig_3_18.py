@@ -8,11 +8,12 @@ Thesis 3.4.5, Fig. 3.18: the box of Fig. 3.17 is turned about the vertical by th
 Both parts use the ``side`` approach and the catalog ``box`` of
 :mod:`cograsp.experiments.table_3_5`, the hand's start pose built for theta = 0 and kept.
 The failing angles are rerun exactly as Table 3.5 (57 mm face at theta = 0), now with the
-adjustment. The yaw test turns the box from yaw ``BOX_FACE_YAW_DEG`` = 90 deg, its 137 mm wide
-side facing the sensors: a turn about the vertical tilts that vertical face about x_tool (the
-vertical), which the assistance's roll (eq. 2.36, 2.38, sensors 2 and 3, 4.5 cm apart across
-the face) matches, the thesis' "yaw" of the hand; the 57 mm face would leave sensor 3 off the
-face at +-45 deg (40 mm projected), breaking the flat-face assumption of 2.3.3. Sensor 2
+adjustment. The yaw test turns the catalog ``box_wide`` (the thesis does not give the size of
+its "cube") from yaw ``BOX_FACE_YAW_DEG`` = 0, its 137 mm wide side facing the sensors: a turn
+about the vertical tilts that vertical face about x_tool (the vertical), which the assistance's
+roll (eq. 2.36, 2.38, sensors 2 and 3, 4.5 cm apart across the face) matches, the thesis' "yaw"
+of the hand; Table 3.5's 57 mm face would leave sensor 3 off the face at +-45 deg (40 mm
+projected), breaking the flat-face assumption of 2.3.3. Sensor 2
 starts facing the middle of the face (``centred``), so that all three sensors see it at every
 theta. The yaw test does not grasp: the hand stays open (the preshaped thumb would reach
 the 137 mm face and push the box) and the steady-state orientation is read after
@@ -29,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from cograsp.experiments.registry import Experiment, register
-from cograsp.experiments.table_3_5 import BOX_BASE_YAW_DEG, run_box_trial, summarise_success
+from cograsp.experiments.table_3_5 import run_box_trial, summarise_success
 
 __all__ = ["FIG_3_18", "THESIS_MAX_ERROR_DEG", "THESIS_MIN_ERROR_DEG", "YAW_SAMPLES_DEG"]
 
@@ -41,9 +42,12 @@ THESIS_MAX_ERROR_DEG = 3.6081
 THESIS_MIN_ERROR_DEG = 0.1611
 """Thesis 3.4.5: minimum hand-object yaw error."""
 
-BOX_FACE_YAW_DEG = BOX_BASE_YAW_DEG + 90.0
-"""Base yaw [deg] of the box: its 137 x 120 mm side faces the sensors, so that at +-45 deg the
-face in view is still the widest one (the flat-face assumption of 2.3.3)."""
+YAW_TEST_OBJECT = "box_wide"
+"""The yaw test's object: a 137 x 120 mm face (module docstring)."""
+
+BOX_FACE_YAW_DEG = 0.0
+"""Base yaw [deg] of ``box_wide``: its 137 x 120 mm side faces the sensors, so that at +-45 deg
+the face in view is still the widest one (the flat-face assumption of 2.3.3)."""
 
 FAILING_ANGLES_DEG = (105, 120, 135)
 """Table 3.5's failing angles, rerun with the adjustment."""
@@ -70,9 +74,9 @@ def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
 
         base = float(np.deg2rad(BOX_FACE_YAW_DEG))
         yaw = base + float(np.deg2rad(params["angle_deg"]))
-        res = run_ir_autonomous("box", seed=seed, yaw=yaw, start_yaw=base, approach="side",
-                                centred=True, orientation=True, ratio=0.0, lift=False,
-                                hand="open")
+        res = run_ir_autonomous(YAW_TEST_OBJECT, seed=seed, yaw=yaw, start_yaw=base,
+                                approach="side", centred=True, orientation=True, ratio=0.0,
+                                lift=False, hand="open")
         d = res.result.details
         face = _wrap90(d["object_yaw_deg"] - BOX_FACE_YAW_DEG)  # the face's yaw
         err = abs(_wrap90(d["hand_yaw_deg"] - face))

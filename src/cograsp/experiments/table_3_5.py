@@ -8,16 +8,15 @@ with the turned box.
 
 Here: the ``side`` approach of every IR experiment (the sensors look horizontally at a
 vertical face of the box, :func:`cograsp.scenarios.ir.ir_start_pose`). The catalog ``box`` is
-57 x 137 mm in footprint and 120 mm tall; at theta = 0 (yaw ``BOX_BASE_YAW_DEG`` = 0) its
-57 mm wide, 120 mm tall side faces the sensors: the thesis' face read as a box standing on
-end, 57 mm across and 137 mm tall (the catalog's 120 mm). The width across the face is what
-the hand spans between its opposed thumb and its fingers (about 9 cm,
-``model_builder.IR3_ALONG``), so the 137 mm side, which faces the sensors at theta = 90 deg,
-cannot be wrapped in this hand model. The hand's start pose is built once, for theta = 0
-(sensor 3 1 cm inside the far edge, sensor 1 inside the top edge) and kept for every theta
-(the thesis' fixed hand orientation); the box is turned about its own centre. Autonomous mode
-(r = 0), orientation adjustment off, the standard grasp check. The seed varies the sensor
-noise and timing (and, as in the thesis' repeated trials, nothing else).
+the thesis' 137 x 57 mm face read as a box standing on end, 57 mm wide and 137 mm tall, 57 mm
+deep (the depth is not given; the thesis grasps it at 90 deg as at 0 deg, so the side facing
+the hand at 90 deg is no wider). Turning it widens what the hand must span between its opposed
+thumb and its fingers to 57 (cos theta + |sin theta|) mm, 81 mm at 45 and 135 deg, and puts
+a corner toward the palm. The hand's start pose is built once, for theta = 0 (sensor 3 1 cm
+inside the far edge, sensor 1 inside the top edge) and kept for every theta (the thesis'
+fixed hand orientation); the box is turned about its own centre. Autonomous mode (r = 0),
+orientation adjustment off, the standard grasp check. The seed varies the sensor noise and
+timing (and, as in the thesis' repeated trials, nothing else).
 """
 
 from __future__ import annotations
@@ -47,7 +46,7 @@ APPROACH = "side"
 """The sensors face a vertical side of the box (module docstring)."""
 
 BOX_BASE_YAW_DEG = 0.0
-"""Catalog-box yaw [deg] at theta = 0: its 57 mm wide, 120 mm tall side faces the sensors."""
+"""Catalog-box yaw [deg] at theta = 0: a 57 mm wide, 137 mm tall side faces the sensors."""
 
 
 def _plan(quick: bool) -> list[dict[str, Any]]:

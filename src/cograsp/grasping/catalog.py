@@ -157,13 +157,29 @@ CATALOG: dict[str, ObjectSpec] = {
         ),
         ObjectSpec(
             "box",
-            (_box(0.057, 0.137, 0.12),),
+            (_box(0.057, 0.057, 0.137),),
             mass=0.16,
-            height=0.12,
+            height=0.137,
             rgba=(0.3, 0.6, 0.3, 1),
             grasp_class="side",
-            source="Box with a 137 x 57 mm face (thesis Table 3.5); 120 mm tall; cardboard "
-            "packaging with contents ~160 g (assumed)",
+            source="Box whose face toward the IR sensors is 137 x 57 mm (thesis 3.4.4, Table 3.5, "
+            "Fig. 3.17): 57 mm wide, 137 mm tall, standing on end; its depth is not given and "
+            "is taken as 57 mm (a square column), because the thesis grasps it at 90 deg as at "
+            "0 deg (5/5), so the side that faces the hand at 90 deg is no wider than the first; "
+            "cardboard packaging with contents ~160 g (assumed)",
+        ),
+        ObjectSpec(
+            "box_wide",
+            (_box(0.137, 0.057, 0.12),),
+            mass=0.16,
+            height=0.12,
+            rgba=(0.3, 0.5, 0.6, 1),
+            grasp_class="side",
+            source="Box with a 137 mm wide, 120 mm tall face (footprint 137 x 57 mm): the "
+            "orientation test of thesis 3.4.5, Fig. 3.18, whose object's size the thesis does "
+            "not give; at +-45 deg this face still spans all three IR sensors (4.5 cm apart), "
+            "as the flat-face assumption of 2.3.3 needs; cardboard with contents ~160 g "
+            "(assumed)",
         ),
         ObjectSpec(
             "marker",
