@@ -30,3 +30,22 @@ def test_glass_is_not_detected() -> None:
     res = run_ir_autonomous("glass", seed=0, approach="side", duration_s=1.0, lift=False)
     assert not res.result.details["detected"]
     assert res.arbiter.first_detection_s is None
+
+
+def test_a_handed_over_toy_hand_is_taken_and_held_after_the_person_lets_go() -> None:
+    """Thesis 3.4.4, Fig. A.3: held in the air, found, grasped, let go of, lifted 10 cm."""
+    res = run_ir_autonomous("toy_hand", seed=0, approach="side", centred=True,
+                            close_needs_edges=False, handover=True)
+    d = res.result.details
+    assert d["detected"] and d["auto_closed"]
+    assert not res.world.object_held("obj_toy_hand")  # the person let go before the lift
+    assert res.result.success, res.result.failure_reason
+    assert d["rise_m"] > 0.08  # above where the person held it
+
+
+def test_a_handed_over_object_stays_held_when_the_hand_never_closes() -> None:
+    """Without a closed hand the person keeps holding; no success is claimed."""
+    res = run_ir_autonomous("glass", seed=0, approach="side", centred=True, handover=True,
+                            duration_s=1.0)
+    assert not res.result.success
+    assert res.world.object_held("obj_glass")

@@ -20,3 +20,36 @@ def test_a_scripted_object_stays_awake_and_falls_when_released() -> None:
     w.set_object_motion(body, None)
     w.step(100)  # 0.2 s
     assert w.object_pose(body)[0][2] < held[2] - 0.04  # falling
+
+
+def test_a_handed_over_object_is_held_until_the_person_lets_go() -> None:
+    """A held placement hangs in the air within millimetres; released, it falls; reset re-holds."""
+    from cograsp.sim.world import TABLE_TOP_Z
+
+    place = ObjectPlacement("marker", 0.40, -0.30, 0.3, z=TABLE_TOP_Z + 0.1, held=True)
+    w = World(WorldConfig(objects=(place,)))
+    body = place.body_name
+    p0 = w.object_pose(body)[0]
+    w.step(1000)  # 2 s
+    assert w.object_held(body)
+    assert np.linalg.norm(w.object_pose(body)[0] - p0) < 0.003
+    w.release_object(body)
+    assert not w.object_held(body)
+    w.step(100)  # 0.2 s
+    assert w.object_pose(body)[0][2] < p0[2] - 0.05  # falling (onto the table 10 cm below)
+    w.reset()
+    assert w.object_held(body)
+    np.testing.assert_allclose(w.object_pose(body)[0], p0, atol=1e-9)
+
+
+def test_a_free_object_is_not_held_and_release_is_a_no_op() -> None:
+    """Objects on the table have no grip; releasing one changes nothing; names are checked."""
+    import pytest
+
+    from cograsp.errors import UnknownName
+
+    w = World(WorldConfig(objects=(ObjectPlacement("can", 0.42, -0.25),)))
+    assert not w.object_held("obj_can")
+    w.release_object("obj_can")
+    with pytest.raises(UnknownName):
+        w.release_object("obj_mug")

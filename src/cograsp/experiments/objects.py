@@ -3,10 +3,13 @@
 Thesis 3.4.4 (Fig. A.3, 3.16(b)): in the entirely autonomous mode (r = 0, position adjustment
 only, no orientation adjustment), "irregular objects such as a cutter, tape and toy hand, as
 well as slim objects such as a marker pen can be stably grasped", while a transparent object
-fails because the IR sensors do not see it. Here each catalog object is put in front of the
-hand (side approach of :func:`cograsp.scenarios.ir.ir_start_pose`, sensor 2 facing the middle
-of the object: a person "hands over an object to the robot in the range of IR sensors") and the
-assistance alone moves and closes the hand; the standard grasp check judges.
+fails because the IR sensors do not see it. As in the thesis' Fig. A.3 ("a person hands over
+an object to the robot in the range of IR sensors but out of range of a direct grasp"), a
+simulated person holds each catalog object still in the air in front of the hand
+(``handover``: a soft grip ``HANDOVER_HEIGHT_M`` above the table; side approach of
+:func:`cograsp.scenarios.ir.ir_start_pose`, sensor 2 facing the middle of the object's face,
+7.5 cm from it); the assistance alone moves and closes the hand; the person lets go once the
+hand has closed, and the standard grasp check (lift 10 cm, hold 3 s) judges.
 
 Closing rule: the literal auto-close of 3.4.2 (r2 < 5 cm while r1 and r3 > 10 cm), i.e.
 ``close_needs_edges=False``. The default refinement (sensors 1 and 3 must first have found
@@ -45,7 +48,8 @@ def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
     from cograsp.scenarios.ir import autonomous_trial_json, run_ir_autonomous
 
     res = run_ir_autonomous(params["object"], seed=seed, approach="side", centred=True,
-                            orientation=False, ratio=0.0, close_needs_edges=False)
+                            orientation=False, ratio=0.0, close_needs_edges=False,
+                            handover=True)
     return autonomous_trial_json(res)
 
 

@@ -62,6 +62,7 @@ from cograsp.operator.recording import (
 )
 from cograsp.operator.simulated_source import SimulatedOperatorSource
 from cograsp.operator.skeleton import Joint, SkeletonFrame
+from cograsp.operator.subjects import Subject
 from cograsp.robot.interface import HandCommand
 from cograsp.robot.model_builder import IR_SPACING, IR_TO_HOLLOW, PALM_HALF, PALM_HOLLOW_Y
 from cograsp.scenarios import register_scenario
@@ -117,6 +118,11 @@ waiting for the auto-close and raising the left hand (the manual override, thesi
 START_DEPTH_M = 0.075
 """Autonomous start: sensor 2's optical origin this far [m] from the face it looks at
 (inside [l1, l2] = [4, 12] cm, thesis 2.3.1)."""
+
+HANDOVER_HEIGHT_M = 0.10
+"""A handed-over object (thesis 3.4.4, Fig. A.3: "a person hands over an object to the robot in
+the range of IR sensors but out of range of a direct grasp") is held with its foot this high
+[m] above the table, clear of it, in front of the hand (design choice)."""
 
 START_EDGE_INSET_M = 0.01
 """Autonomous start: sensors 1 and 3 this far [m] inside the edges they are to find, so that
@@ -184,7 +190,7 @@ def ir_start_pose(
         s2 = np.array([
             p[0] + half[0] - inset_m - IR_SPACING,
             p[1] - half_y - depth_m,
-            top - inset_m - IR_SPACING,
+            p[2] + obj.height / 2 if centred else top - inset_m - IR_SPACING,
         ])
     else:
         s2 = np.array([
@@ -271,6 +277,7 @@ def run_ir_autonomous(
     auto_close: bool = True,
     close_needs_edges: bool = True,
     start_yaw: float = 0.0,
+    handover: bool = False,
 ) -> IRAutonomousResult:
     """One trial of the autonomous IR assistance (thesis 3.4.3-3.4.6).
 
@@ -281,15 +288,18 @@ def run_ir_autonomous(
     grasp) or "open"; centred: see :func:`ir_start_pose`; auto_close: the 3.4.2 rule;
     close_needs_edges: see :class:`IRAssistConfig` (False: the literal rule, for objects that
     only one sensor sees); start_yaw [rad]: the object yaw the start pose is built for (the
-    hand stays there when ``yaw`` turns the object away from it).
+    hand stays there when ``yaw`` turns the object away from it); handover: a person holds
+    the object still ``HANDOVER_HEIGHT_M`` above the table and lets go once the hand has closed
+    (thesis 3.4.4, Fig. A.3).
     """
     wall = time.perf_counter()
     rng = np.random.default_rng(seed)
-    place = ObjectPlacement(object_name, base[0] + dx, base[1] + dy, yaw)
+    z = TABLE_TOP_Z + HANDOVER_HEIGHT_M if handover else TABLE_TOP_Z
+    place = ObjectPlacement(object_name, base[0] + dx, base[1] + dy, yaw, z=z, held=handover)
     world = World(WorldConfig(objects=(place,)))
     robot = SimRobot(world)
     robot.command_hand("right", HandCommand.PRESHAPE if hand == "preshape" else HandCommand.OPEN)
-    p_nominal = np.array([base[0], base[1], TABLE_TOP_Z])
+    p_nominal = np.array([base[0], base[1], z])
     start = ir_start_pose(object_name, p_nominal, approach, centred=centred, yaw=start_yaw)
     log = TrajectoryLog()
     sensors = SimProximitySensors(world, np.random.default_rng(rng.integers(2**32)))
@@ -498,7 +508,7 @@ well above the shoulder (twice the station's 0.15 m threshold)."""
 def run_ir_session(
     object_name: str = "can",
     seed: int = 0,
-    subject: str = "default",
+    subject: str | Subject = "default",
     ratio: float = 1.0,
     orientation: bool = False,
     recording: Path | None = None,
@@ -621,7 +631,7 @@ def run_ir_session(
     closed_at = station.transitions[-1].t if closed else None
     s3_close = sensor_positions_world(world.tool_pose("right"))[2] if closed else None
     details: dict[str, Any] = {
-        "subject": subject,
+        "subject": subject if isinstance(subject, str) else subject.name,
         "ratio": ratio,
         "orientation": orientation,
         "replay": replay is not None,

@@ -124,6 +124,10 @@ def close_and_lift(
 ) -> GraspResult:
     """Close the hand, lift the tool 10 cm, hold 3 s, and judge the grasp.
 
+    A handed-over object (:meth:`World.object_held`) is let go by the person once the hand
+    has closed, before the lift: it must then be held by the hand alone, and its rise counts
+    from where the person held it.
+
     observe: called every 20 ms of simulated time while the hand closes, the arm lifts and
     holds (to log a trajectory, e.g. fig-3.7's tool frame); it must not change the world.
     """
@@ -132,6 +136,8 @@ def close_and_lift(
     pre_failure = monitor.approach_failure()
     robot.command_hand(side, HandCommand.CLOSE)
     _run_observing(robot, c.close_s, None, observe=observe)
+    if w.object_held(body_name):
+        w.release_object(body_name)
     z0 = float(w.object_pose(body_name)[0][2])
     z_table = float(monitor.start_pos[2])
     held_at_close = w.hand_object_force(side, body_name) > 0.0

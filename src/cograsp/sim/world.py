@@ -52,10 +52,18 @@ class ObjectPlacement:
     yaw: float = 0.0
     z: float | None = None
     label: str | None = None  # body name suffix; defaults to the object name
+    held: bool = False
+    """Held still in the air by a person (a hand-over, thesis 3.4.4 and Fig. A.3) until
+    :meth:`World.release_object`: a soft weld to an invisible mocap body at the placement."""
 
     @property
     def body_name(self) -> str:
         return f"obj_{self.label or self.name}"
+
+    @property
+    def holder_name(self) -> str:
+        """The mocap body (the person's grip) of a held object."""
+        return f"person_{self.label or self.name}"
 
 
 @dataclass(frozen=True)
@@ -116,11 +124,25 @@ def _part_volume(kind: str, size: Sequence[float]) -> float:
     return 4 / 3 * np.pi * size[0] * size[1] * size[2]
 
 
+HOLD_SOLREF = (0.05, 1.0)
+"""solref (time constant [s], damping ratio) of a person's grip on a handed-over object: a
+critically damped spring that settles in ~0.1-0.2 s, compliant enough that closing fingers can
+shift the object by a few millimetres as they would shift an object held in a relaxed human
+grip (design choice; MuJoCo scales the stiffness with the object's mass)."""
+
+
 def _add_object(spec: mujoco.MjSpec, obj: ObjectSpec, place: ObjectPlacement) -> None:
     z = TABLE_TOP_Z if place.z is None else place.z
-    body = spec.worldbody.add_body(
-        name=place.body_name, pos=[place.x, place.y, z + 0.0005], quat=_quat_yaw(place.yaw)
-    )
+    pos, quat = [place.x, place.y, z + 0.0005], _quat_yaw(place.yaw)
+    body = spec.worldbody.add_body(name=place.body_name, pos=pos, quat=quat)
+    if place.held:
+        spec.worldbody.add_body(name=place.holder_name, pos=pos, quat=quat, mocap=True)
+        spec.add_equality(
+            name=place.holder_name, type=mujoco.mjtEq.mjEQ_WELD, objtype=mujoco.mjtObj.mjOBJ_BODY,
+            name1=place.holder_name, name2=place.body_name,
+            # anchor (3), relative pos (3) and quat (4) of the object in the grip, torque scale
+            data=[0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0], solref=list(HOLD_SOLREF),
+        )
     body.add_freejoint(name=f"{place.body_name}_joint")
     volumes = [_part_volume(p.kind, p.size) for p in obj.parts]
     total = sum(volumes)
@@ -168,7 +190,7 @@ class World:
             b
             for b in range(m.nbody)
             if m.body(b).name
-            and not m.body(b).name.startswith("obj_")
+            and not m.body(b).name.startswith(("obj_", "person_"))
             and b != 0
             and m.body(b).name not in ("table", "kinect_post")
         )
@@ -234,6 +256,19 @@ class World:
             d.qpos[a : a + 3] = (place.x, place.y, z + 0.0005)
             d.qpos[a + 3 : a + 7] = _quat_yaw(place.yaw)
         mujoco.mj_forward(m, d)
+
+    def release_object(self, body_name: str) -> None:
+        """The person lets go of a held object (:attr:`ObjectPlacement.held`); no-op if free."""
+        self._check_object(body_name)
+        place = next(p for p in self.config.objects if p.body_name == body_name)
+        if place.held:
+            self.data.eq_active[self.model.equality(place.holder_name).id] = 0
+
+    def object_held(self, body_name: str) -> bool:
+        """Whether a person still holds the object."""
+        self._check_object(body_name)
+        place = next(p for p in self.config.objects if p.body_name == body_name)
+        return place.held and bool(self.data.eq_active[self.model.equality(place.holder_name).id])
 
     def set_object_motion(self, body_name: str, motion: ObjectMotion | None) -> None:
         """Move an object kinematically along ``motion`` (None: let physics move it).
