@@ -50,10 +50,66 @@ def test_fig_3_18_plan_has_yaw_samples_and_table_angles() -> None:
     assert len([p for p in full if p["kind"] == "yaw"]) == 7
 
 
-def test_fig_3_20_plan_is_one_tracking_trial() -> None:
-    """fig-3.20: a single tracking trial of one object."""
-    plan = get_experiment("fig-3.20").plan(True)
-    assert len(plan) == 1 and "object" in plan[0]
+def test_fig_3_20_quick_plan_is_one_box_trial_at_the_main_speed() -> None:
+    """fig-3.20 --quick: one trial of the thesis' box at SPEED_M_S, the full run's first."""
+    from cograsp.experiments.fig_3_20 import OBJECT, SPEED_M_S
+
+    quick = get_experiment("fig-3.20").plan(True)
+    assert quick == [{"object": OBJECT, "speed_m_s": SPEED_M_S, "repeat": 0}]
+    assert OBJECT == "box_6cm"
+    assert get_experiment("fig-3.20").plan(False)[0] == quick[0]
+
+
+def test_fig_3_20_full_plan_sweeps_each_speed_with_every_repeat() -> None:
+    """fig-3.20: the full plan holds SWEEP_REPEATS trials of every sweep speed, none twice."""
+    from cograsp.experiments.fig_3_20 import SWEEP_REPEATS, SWEEP_SPEEDS_M_S
+
+    plan = get_experiment("fig-3.20").plan(False)
+    keys = [(p["speed_m_s"], p["repeat"]) for p in plan]
+    assert sorted(keys) == sorted((v, k) for v in SWEEP_SPEEDS_M_S for k in range(SWEEP_REPEATS))
+
+
+def test_fig_3_20_main_speed_is_within_the_edge_search_speed() -> None:
+    """fig-3.20: the box is no faster than the hand follows an edge that left sensor 3's beam."""
+    from cograsp.experiments.fig_3_20 import SPEED_M_S, edge_search_speed_m_s
+
+    assert abs(edge_search_speed_m_s() - 50.0 * 0.002 / 10.0) < 1e-12  # k_z (l2 - a3) / c_z
+    assert SPEED_M_S <= edge_search_speed_m_s() + 1e-12
+
+
+def test_fig_3_20_square_motion_traces_the_square_and_returns() -> None:
+    """square_motion: +x, +y, -x, -y sides of SIDE_M at the given speed, back at the start."""
+    from cograsp.experiments.fig_3_20 import HOLD_S, SIDE_M, square_motion
+
+    p0 = np.array([0.3, -0.25, 0.7])
+    motion = square_motion(p0, 0.0, speed=0.01, hold=HOLD_S)
+    leg = SIDE_M / 0.01
+    corners = [motion(HOLD_S + k * leg)[0] - p0 for k in range(5)]
+    expected = [(0, 0), (SIDE_M, 0), (SIDE_M, SIDE_M), (0, SIDE_M), (0, 0)]
+    np.testing.assert_allclose([c[:2] for c in corners], expected, atol=1e-12)
+    np.testing.assert_allclose(motion(HOLD_S + leg / 2)[0] - p0, (SIDE_M / 2, 0, 0), atol=1e-12)
+
+
+def test_fig_3_20_summary_reports_the_main_trial_and_the_sweep() -> None:
+    """fig-3.20 summarises the main trial's errors and, per speed, trials tracked to the end."""
+    from cograsp.experiments.fig_3_20 import SPEED_M_S
+
+    exp = get_experiment("fig-3.20")
+
+    def trial(v: float, k: int, tracked: bool) -> dict:
+        return {"params": {"object": "box_6cm", "speed_m_s": v, "repeat": k},
+                "rms_error_m": 0.01, "max_error_m": 0.03, "mean_offset_m": [0.005, -0.049],
+                "tracked_to_end": tracked, "lost_at_s": None if tracked else 20.0,
+                "lost_on_side": None if tracked else 3}
+
+    m = exp.summarise([trial(SPEED_M_S, 0, True), trial(0.005, 0, True), trial(0.02, 0, False),
+                       trial(SPEED_M_S, 1, True)])
+    assert m["rms_error_cm"] == 1.0 and m["max_error_cm"] == 3.0 and m["tracked_to_end"]
+    assert m["mean_offset_cm"] == [0.5, -4.9]
+    assert m["sweep"]["2"] == {"trials": 1, "tracked_to_end": 0, "lost_on_side": [3],
+                               "rms_error_cm": [1.0]}
+    assert m["sweep"]["1"]["trials"] == 2 and m["max_tracked_speed_cm_s"] == 1.0
+    assert set(m) <= set(exp.thesis)
 
 
 def test_table_3_5_trial_gives_success_per_angle() -> None:
