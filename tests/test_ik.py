@@ -370,3 +370,47 @@ def test_fk_check_matches_kinematics() -> None:
             dp_ref, dr_ref = ik.pose_error(T, T_off)
             assert math.isclose(dp, dp_ref, rel_tol=1e-9, abs_tol=1e-12)
             assert math.isclose(dr, dr_ref, rel_tol=1e-6, abs_tol=1e-9)
+
+
+def test_best_at_matches_brute_force() -> None:
+    """The all-branch solve at one J2 (branch and bound, J0 and the wrist by _finish_branch)
+    finds the same closest within-limit candidate under a bound as solving every branch in
+    full (random targets, J2 values, bounds, weights; both arms, and a profile where the
+    flipped wrist counts)."""
+    rng = np.random.default_rng(37)
+    for side, user_limits, seed in (
+        ("right", LIMITS, 38), ("left", LIMITS, 39), ("right", _wide_wrist_limits(), 40)
+    ):
+        flip = ik._needs_flip(user_limits)
+        wrists = (False, True) if flip else (False,)
+        branches = [(s3, s1, f) for s3 in (1.0, -1.0) for s1 in (1.0, -1.0) for f in wrists]
+        geo = ik._geometry(side)  # type: ignore[arg-type]
+        lim = ik._dh_limits(user_limits, geo)
+        lower, upper = lim.lower.tolist(), lim.upper.tolist()
+        Q, T = _targets(60, seed, side)
+        for q, Tq in zip(Q, T, strict=True):
+            qc = (geo.signs * user_limits.clip(q + rng.normal(0.0, 0.3, 7))).tolist()
+            w = rng.uniform(0.2, 2.0, 7).tolist() if rng.random() < 0.3 else [1.0] * 7
+            ctx = ik._search_context(ik._target(Tq, geo), geo, lower, upper, qc, w)
+            x = float(geo.signs[2] * q[2]) if rng.random() < 0.5 else float(
+                rng.uniform(lower[2], upper[2])
+            )
+            bound = math.inf if rng.random() < 0.5 else float(rng.uniform(0.02, 1.0))
+            sols = [
+                (sol[0], b)
+                for b in branches
+                if (sol := ik._branch_solution(ctx.tgt, geo, x, b, ctx.lo, ctx.hi, qc, w))
+                is not None
+                and sol[0] < bound
+            ]
+            found = ik._best_at(ik._sample(x, geo), ctx, flip, bound)
+            if not sols:
+                assert found is None
+                continue
+            assert found is not None
+            expected = min(sols)
+            assert math.isclose(found[0], expected[0], rel_tol=1e-9, abs_tol=1e-12)
+            assert found[2] == expected[1]
+            q_sol = ik._branch_solution(ctx.tgt, geo, x, found[2], ctx.lo, ctx.hi, qc, w)
+            assert q_sol is not None
+            np.testing.assert_allclose(found[1], q_sol[1], atol=1e-9)

@@ -30,7 +30,7 @@ distance and verifying it by forward kinematics:
 - the fast path (:func:`_solve_fast`, plain float math): J2 starts at the current joints' J2
   (or, when nothing there is within the limits, at the nearest coarse-grid J2 that has a
   within-limit solution), the closest branch there is followed to its closest solution by a
-  1-D search in J2 (a Gauss-Newton step on the joint paths, then parabolic steps; joint-limit
+  1-D search in J2 (a Gauss-Newton step on the joint paths, then Newton steps; joint-limit
   crossings located exactly), and a branch-and-bound check of the other branches at every
   sample of the sweep's coarse J2 grid that could hold a closer candidate proves that none
   does. A target near the current posture usually takes this path;
@@ -178,6 +178,13 @@ class _ArmGeometry(NamedTuple):
     offsets_col: FloatArray  # (7, 1, 1) theta offsets, shaped for _candidates
     signs: FloatArray  # (7,) kinematics.ARM_JOINT_SIGN: DH angle = offset + sign * q
     mirrored: bool  # any sign is -1 (the left arm)
+    # Coefficients of the elbow equation (module docstring, step 1), hoisted for the scalar
+    # paths: alpha = e3_alpha cos th2 - e3_alpha0, beta = e3_beta, and its right-hand side
+    # k3 - e3_gamma cos th2 (k3 per target, _Target).
+    e3_alpha: float  # -2 d4 a2 [m^2]
+    e3_alpha0: float  # 2 d4 a3 [m^2]
+    e3_beta: float  # 2 d2 d4 [m^2]
+    e3_gamma: float  # 2 a2 a3 [m^2]
 
 
 _EXPECTED_ALPHA_DEG = (90.0, 90.0, 90.0, 90.0, -90.0, 90.0, 90.0, 90.0)
@@ -221,6 +228,11 @@ def _geometry(side: Side) -> _ArmGeometry:
         offsets_col=np.array([r.theta_offset for r in rows[:7]]).reshape(7, 1, 1),
         signs=np.asarray(kinematics.ARM_JOINT_SIGN[side], dtype=float).copy(),
         mirrored=bool(np.any(np.asarray(kinematics.ARM_JOINT_SIGN[side]) < 0)),
+        # the same products, in the same order, as the numpy sweep's (_candidates)
+        e3_alpha=-2.0 * d4 * a2,
+        e3_alpha0=2.0 * d4 * a3,
+        e3_beta=2.0 * d2 * d4,
+        e3_gamma=2.0 * a2 * a3,
     )
 
 
@@ -635,14 +647,15 @@ def _branch_angles(
     angles [rad] (DH angle minus offset, not wrapped into the limits), or None if the branch
     does not exist at q2 (an arccos argument beyond +-1).
     """
-    a2, d2, a3, d4 = geo.a2, geo.d2, geo.a3, geo.d4
+    _, _, a2, d2, a3, d4 = geo[:6]
     off0, off1, off2, off3, off4, off5, off6 = geo.offsets
+    _, _, _, tz, ra, r1v, rb, k3, phi = tgt
     sign3, sign1, flip = branch
     th2 = q2 + off2
     c2, s2 = math.cos(th2), math.sin(th2)
-    alpha = (-2.0 * d4 * a2) * c2 - 2.0 * d4 * a3
-    beta = 2.0 * d2 * d4
-    x3 = (tgt.k3 - (2.0 * a2 * a3) * c2) / math.hypot(alpha, beta)
+    alpha = geo.e3_alpha * c2 - geo.e3_alpha0
+    beta = geo.e3_beta
+    x3 = (k3 - geo.e3_gamma * c2) / math.hypot(alpha, beta)
     if not -1.0 <= x3 <= 1.0:
         return None
     th3 = math.atan2(alpha, beta) + sign3 * math.acos(x3)
@@ -650,14 +663,13 @@ def _branch_angles(
     big_a = a3 - d4 * s3
     px, py, pz = a2 + c2 * big_a, -d2 - d4 * c3, s2 * big_a
     rho = math.hypot(px, py)
-    tz = tgt.tz
     if rho == 0.0 or not -rho <= tz <= rho:
         return None
     th1 = math.atan2(px, py) + sign1 * math.acos(tz / rho)
     c1, s1 = math.cos(th1), math.sin(th1)
-    th0 = tgt.phi - math.atan2(-pz, c1 * px - s1 * py)
+    th0 = phi - math.atan2(-pz, c1 * px - s1 * py)
     c0, s0 = math.cos(th0), math.sin(th0)
-    r0, r1, r2 = tgt.r1
+    r0, r1, r2 = r1v
     h = c0 * r0 + s0 * r2
     y0, y1, y2 = c1 * h - s1 * r1, -(s1 * h + c1 * r1), s0 * r0 - c0 * r2
     z = c2 * y0 + s2 * y2
@@ -665,9 +677,9 @@ def _branch_angles(
     e0, e2 = -c2 * s3, -s2 * s3
     f, m1 = c1 * e0 + s1 * c3, c1 * c3 - s1 * e0
     m0, m2 = c0 * f + s0 * e2, s0 * f - c0 * e2
-    ra0, ra1, ra2 = tgt.r_col0
-    rb0, rb1, rb2 = tgt.r_col2
-    th5 = math.acos(max(-1.0, min(1.0, u1)))
+    ra0, ra1, ra2 = ra
+    rb0, rb1, rb2 = rb
+    th5 = math.acos(1.0 if u1 > 1.0 else (u1 if u1 > -1.0 else -1.0))  # clipped into [-1, 1]
     th4 = math.atan2(-u2, u0)
     th6 = math.atan2(rb0 * m0 + rb1 * m1 + rb2 * m2, ra0 * m0 + ra1 * m1 + ra2 * m2)
     if flip:
@@ -1032,8 +1044,8 @@ def _other_branch_closer(
     Only samples with w2 (J2 - qc2)^2 < bound can hold one; at each, the elbow and shoulder
     stages of the closed form give the distance of J2, J3 and J1 so far, which drops almost
     every other branch (the other J3 solution is usually outside the elbow's limits, the other
-    J1 solution far from the current one); the few left are solved in full
-    (:func:`_branch_solution`). Exact: the same candidates as the numpy sweep's.
+    J1 solution far from the current one); the few left go on to J0 and the wrist with the
+    same pruning (:func:`_finish_branch`). Exact: the same candidates as the numpy sweep's.
 
     The other J1 solution of skip's elbow usually goes without solving for J1: the two are the
     zeros of F(th1) = px sin th1 + py cos th1 - tz (th1 = J1 + offset), with slopes of opposite
@@ -1060,7 +1072,7 @@ def _other_branch_closer(
         half = math.sqrt(bound / w2)
         first = bisect.bisect_left(q2s, qc2 - half)
         last = bisect.bisect_right(q2s, qc2 + half)
-    for q2, c2, _, phase3, inv_h3, g3 in samples[first:last]:
+    for q2, c2, s2, phase3, inv_h3, g3 in samples[first:last]:
         d = q2 - qc2
         f2 = w2 * d * d
         x3 = (k3 - g3) * inv_h3
@@ -1077,8 +1089,9 @@ def _other_branch_closer(
             f3 = f2 + w3 * d * d
             if f3 >= bound:
                 continue
-            big_a = a3 - d4 * math.sin(th3)
-            px, py = a2 + c2 * big_a, -d2 - d4 * math.cos(th3)
+            s3, c3 = math.sin(th3), math.cos(th3)
+            big_a = a3 - d4 * s3
+            px, py = a2 + c2 * big_a, -d2 - d4 * c3
             if quick and skipped is not None and sign3 == skipped[0]:
                 room = bound - f3  # = w1 r1^2
                 slope = px * c1c - py * s1c  # F'(th1c)
@@ -1093,21 +1106,115 @@ def _other_branch_closer(
                 continue
             phase1, acos1 = math.atan2(px, py), math.acos(tz / rho)
             for sign1 in (1.0, -1.0):
-                if skipped is not None and not flip and (sign3, sign1) == skipped[:2]:
-                    continue
-                v1 = lo1 + (phase1 + sign1 * acos1 - off1 - lo1) % tau
+                todo = wrists
+                if skipped is not None and (sign3, sign1) == skipped[:2]:
+                    if not flip:
+                        continue
+                    todo = (not skipped[2],)
+                th1 = phase1 + sign1 * acos1
+                v1 = lo1 + (th1 - off1 - lo1) % tau
                 if v1 > hi1:
                     continue
                 d = v1 - qc1
-                if f3 + w1 * d * d >= bound:
-                    continue
-                for flipped in wrists:
-                    branch = (sign3, sign1, flipped)
-                    if branch != skipped:
-                        sol = _branch_solution(tgt, geo, q2, branch, lo, hi, qc, w)
-                        if sol is not None and sol[0] < bound:
-                            return True
+                f1 = f3 + w1 * d * d
+                if f1 < bound and (
+                    _finish_branch(
+                        ctx, todo, q2, c2, s2, v3, s3, c3, px, py, s2 * big_a, th1, v1, f1, bound
+                    )
+                    is not None
+                ):
+                    return True
     return False
+
+
+def _finish_branch(
+    ctx: _Search,
+    wrists: tuple[bool, ...],
+    q2: float,
+    c2: float,
+    s2: float,
+    v3: float,
+    s3: float,
+    c3: float,
+    px: float,
+    py: float,
+    pz: float,
+    th1: float,
+    v1: float,
+    f1: float,
+    bound: float,
+) -> tuple[float, list[float], bool] | None:
+    """The last stages of the closed form (J0, then the wrist) of a branch whose J2, J3 and J1
+    are known, as a branch and bound: the joints come in the order J0, J5, J4, J6 and a branch
+    is dropped as soon as one breaks its limit or the weighted squared distance so far
+    reaches bound [rad^2].
+
+    The elbow and shoulder stages' results (as :func:`_branch_angles` computes them): q2 [rad]
+    with c2, s2 = cos, sin th2; v3 (J3 wrapped into the limits) with s3, c3 = sin, cos th3;
+    (px, py, pz) = W - S before the J0, J1 rotations [m]; th1 (DH angle) and v1 (J1 wrapped
+    into the limits) [rad]; f1: the weighted squared distance of J2, J3 and J1 [rad^2].
+    wrists: the wrist branches to try, (False,), (True,) or (False, True) (False: sin th5 >= 0;
+    True: the flipped one). Returns (cost, q (7,) wrapped into the limits, flipped) of the
+    closest of them closer than bound, or None.
+    """
+    tgt, geo, _, _, qc, w, lo, hi = ctx
+    off0, _, _, _, off4, off5, off6 = geo.offsets
+    tau = _TWO_PI
+    c1, s1 = math.cos(th1), math.sin(th1)
+    th0 = tgt.phi - math.atan2(-pz, c1 * px - s1 * py)
+    v0 = lo[0] + (th0 - off0 - lo[0]) % tau
+    if v0 > hi[0]:
+        return None
+    d = v0 - qc[0]
+    f0 = f1 + w[0] * d * d
+    if f0 >= bound:
+        return None
+    c0, s0 = math.cos(th0), math.sin(th0)  # the wrist, as in _branch_angles
+    r0, r1, r2 = tgt.r1
+    ra0, ra1, ra2 = tgt.r_col0
+    rb0, rb1, rb2 = tgt.r_col2
+    h = c0 * r0 + s0 * r2
+    y0, y1, y2 = c1 * h - s1 * r1, -(s1 * h + c1 * r1), s0 * r0 - c0 * r2
+    z = c2 * y0 + s2 * y2
+    u0, u1, u2 = c3 * z - s3 * y1, s3 * z + c3 * y1, s2 * y0 - c2 * y2
+    e0, e2 = -c2 * s3, -s2 * s3
+    f, m1 = c1 * e0 + s1 * c3, c1 * c3 - s1 * e0
+    m0, m2 = c0 * f + s0 * e2, s0 * f - c0 * e2
+    th5 = math.acos(1.0 if u1 > 1.0 else (u1 if u1 > -1.0 else -1.0))  # clipped into [-1, 1]
+    th4 = math.atan2(-u2, u0)
+    th6 = math.atan2(rb0 * m0 + rb1 * m1 + rb2 * m2, ra0 * m0 + ra1 * m1 + ra2 * m2)
+    found: tuple[float, list[float], bool] | None = None
+    for flipped in wrists:
+        if flipped:
+            th4, th5, th6 = th4 + math.pi, -th5, th6 + math.pi
+        v5 = lo[5] + (th5 - off5 - lo[5]) % tau
+        if v5 > hi[5]:
+            continue
+        d = v5 - qc[5]
+        f5 = f0 + w[5] * d * d
+        if f5 >= bound:
+            continue
+        v4 = lo[4] + (th4 - off4 - lo[4]) % tau
+        if v4 > hi[4]:
+            continue
+        d = v4 - qc[4]
+        f4 = f5 + w[4] * d * d
+        if f4 >= bound:
+            continue
+        v6 = lo[6] + (th6 - off6 - lo[6]) % tau
+        if v6 > hi[6]:
+            continue
+        d = v6 - qc[6]
+        cost = f4 + w[6] * d * d
+        if cost < bound:
+            bound = cost
+            found = (cost, [v0, v1, q2, v3, v4, v5, v6], flipped)
+    return found
+
+
+_WRISTS = {False: (False,), True: (False, True)}
+"""The wrist branches (flipped or not) to try, by whether the flipped one can be within the
+limits (_needs_flip)."""
 
 
 def _best_at(
@@ -1117,11 +1224,11 @@ def _best_at(
 
     The closed form of :func:`_branch_angles` for every branch at once (shared J2 and J3
     parts), as a branch and bound: the joints come in the closed form's order J2, J3, J1, J0,
-    J5, J4, J6, and a branch is dropped as soon as a joint breaks its limit or the weighted
-    squared distance of the joints so far reaches bound [rad^2] (the other terms only add to
-    it); of the two J1 solutions the closer goes first, so that the other is usually dropped
-    early. Returns (cost, q (7,) wrapped into the limits, branch), or None if no branch beats
-    bound.
+    J5, J4, J6 (the last four by :func:`_finish_branch`), and a branch is dropped as soon as a
+    joint breaks its limit or the weighted squared distance of the joints so far reaches
+    bound [rad^2] (the other terms only add to it); of the two J1 solutions the closer goes
+    first, so that the other is usually dropped early. Returns (cost, q (7,) wrapped into the
+    limits, branch), or None if no branch beats bound.
     """
     q2, c2, s2, phase3, inv_h3, g3 = smp
     tgt, geo, _, _, qc, w, lo, hi = ctx
@@ -1132,88 +1239,49 @@ def _best_at(
     x3 = (tgt.k3 - g3) * inv_h3
     if not -1.0 <= x3 <= 1.0:  # the wrist centre is out of reach at this J2
         return None
-    a2, d2, a3, d4 = geo.a2, geo.d2, geo.a3, geo.d4
-    off0, off1, _, off3, off4, off5, off6 = geo.offsets
-    tz, phi = tgt.tz, tgt.phi
-    r0, r1, r2 = tgt.r1
-    ra0, ra1, ra2 = tgt.r_col0
-    rb0, rb1, rb2 = tgt.r_col2
+    _, _, a2, d2, a3, d4 = geo[:6]
+    off1, off3 = geo.offsets[1], geo.offsets[3]
+    tz = tgt.tz
+    lo1, hi1, lo3, hi3 = lo[1], hi[1], lo[3], hi[3]
+    qc1, qc3, w1, w3 = qc[1], qc[3], w[1], w[3]
     tau = _TWO_PI
+    wrists = _WRISTS[flip]
     found: tuple[float, list[float], _Branch] | None = None
     acos3 = math.acos(x3)
     for sign3 in (1.0, -1.0):  # 1. elbow
         th3 = phase3 + sign3 * acos3
-        v3 = lo[3] + (th3 - off3 - lo[3]) % tau
-        if v3 > hi[3]:
+        v3 = lo3 + (th3 - off3 - lo3) % tau
+        if v3 > hi3:
             continue
-        d = v3 - qc[3]
-        f3 = f2 + w[3] * d * d
+        d = v3 - qc3
+        f3 = f2 + w3 * d * d
         if f3 >= bound:
             continue
         s3, c3 = math.sin(th3), math.cos(th3)
         big_a = a3 - d4 * s3
-        px, py, pz = a2 + c2 * big_a, -d2 - d4 * c3, s2 * big_a
+        px, py = a2 + c2 * big_a, -d2 - d4 * c3
         rho = math.hypot(px, py)
         if not (rho > 0.0 and -rho <= tz <= rho):
             continue
         phase1, acos1 = math.atan2(px, py), math.acos(tz / rho)
-        e0, e2 = -c2 * s3, -s2 * s3
         shoulders = []
         for sign1 in (1.0, -1.0):  # 2. shoulder
             th1 = phase1 + sign1 * acos1
-            v1 = lo[1] + (th1 - off1 - lo[1]) % tau
-            if v1 <= hi[1]:
-                d = v1 - qc[1]
-                shoulders.append((f3 + w[1] * d * d, th1, v1, sign1))
+            v1 = lo1 + (th1 - off1 - lo1) % tau
+            if v1 <= hi1:
+                d = v1 - qc1
+                shoulders.append((f3 + w1 * d * d, th1, v1, sign1))
         if len(shoulders) == 2 and shoulders[1][0] < shoulders[0][0]:
             shoulders.reverse()
         for f1, th1, v1, sign1 in shoulders:
             if f1 >= bound:
                 continue
-            c1, s1 = math.cos(th1), math.sin(th1)
-            th0 = phi - math.atan2(-pz, c1 * px - s1 * py)
-            v0 = lo[0] + (th0 - off0 - lo[0]) % tau
-            if v0 > hi[0]:
-                continue
-            d = v0 - qc[0]
-            f0 = f1 + w[0] * d * d
-            if f0 >= bound:
-                continue
-            c0, s0 = math.cos(th0), math.sin(th0)  # 3. wrist, as in _branch_angles
-            h = c0 * r0 + s0 * r2
-            y0, y1, y2 = c1 * h - s1 * r1, -(s1 * h + c1 * r1), s0 * r0 - c0 * r2
-            z = c2 * y0 + s2 * y2
-            u0, u1, u2 = c3 * z - s3 * y1, s3 * z + c3 * y1, s2 * y0 - c2 * y2
-            f, m1 = c1 * e0 + s1 * c3, c1 * c3 - s1 * e0
-            m0, m2 = c0 * f + s0 * e2, s0 * f - c0 * e2
-            th5 = math.acos(max(-1.0, min(1.0, u1)))
-            th4 = math.atan2(-u2, u0)
-            th6 = math.atan2(rb0 * m0 + rb1 * m1 + rb2 * m2, ra0 * m0 + ra1 * m1 + ra2 * m2)
-            for flipped in (False, True) if flip else (False,):
-                if flipped:
-                    th4, th5, th6 = th4 + math.pi, -th5, th6 + math.pi
-                v5 = lo[5] + (th5 - off5 - lo[5]) % tau
-                if v5 > hi[5]:
-                    continue
-                d = v5 - qc[5]
-                f5 = f0 + w[5] * d * d
-                if f5 >= bound:
-                    continue
-                v4 = lo[4] + (th4 - off4 - lo[4]) % tau
-                if v4 > hi[4]:
-                    continue
-                d = v4 - qc[4]
-                f4 = f5 + w[4] * d * d
-                if f4 >= bound:
-                    continue
-                v6 = lo[6] + (th6 - off6 - lo[6]) % tau
-                if v6 > hi[6]:
-                    continue
-                d = v6 - qc[6]
-                cost = f4 + w[6] * d * d
-                if cost < bound:
-                    bound = cost
-                    found = (cost, [v0, v1, q2, v3, v4, v5, v6], (sign3, sign1, flipped))
+            sol = _finish_branch(
+                ctx, wrists, q2, c2, s2, v3, s3, c3, px, py, s2 * big_a, th1, v1, f1, bound
+            )
+            if sol is not None:  # 3. J0 and the wrist
+                bound = sol[0]
+                found = (sol[0], sol[1], (sign3, sign1, sol[2]))
     return found
 
 
@@ -1326,32 +1394,40 @@ def _gauss_newton_step(
     """
     iab = 1.0 / (b - a)
     g = h = 0.0
-    for va, vb, c0, wj in zip(qa, qb, qc, w, strict=True):
-        s1 = (vb - va) * iab
-        g += wj * (va - c0) * s1
-        h += wj * s1 * s1
+    for j in range(7):  # (an index loop: zip over four lists costs more than the arithmetic)
+        va = qa[j]
+        s1 = (qb[j] - va) * iab
+        ws1 = w[j] * s1
+        g += ws1 * (va - qc[j])
+        h += ws1 * s1
     return (a - g / h if h > 0.0 else math.nan), h
 
 
 def _newton_step(
-    pts: list[tuple[float, float, list[float]]], qc: list[float], w: list[float]
+    pa: tuple[float, float, list[float]],
+    pb: tuple[float, float, list[float]],
+    pc: tuple[float, float, list[float]],
+    qc: list[float],
+    w: list[float],
 ) -> tuple[float, float]:
     """A Newton step for the distance along a branch, from three points on it.
 
-    pts: three points (cost, J2 [rad], q (7,)) on one branch, pts[0] the closest. Each
+    pa, pb, pc: three points (cost, J2 [rad], q (7,)) on one branch, pa the closest. Each
     joint's path q_j(J2) is interpolated by the parabola through them (divided differences)
     and f = sum w_j (q_j - qc_j)^2 of that model gets one Newton step from pts[0]: slower to
     compute than the parabola through the three costs, but not fooled where the cost is far
     from quadratic over the points' spread. Returns the step's J2 [rad] and h = f''/2 [1].
     """
-    (_, a, qa), (_, b, qb), (_, c, qq) = pts
+    (_, a, qa), (_, b, qb), (_, c, qq) = pa, pb, pc
     iab, ibc, iac, ab = 1.0 / (b - a), 1.0 / (c - b), 1.0 / (c - a), a - b
     g = h = 0.0
-    for va, vb, vc, c0, wj in zip(qa, qb, qq, qc, w, strict=True):
+    for j in range(7):  # (an index loop, as in _gauss_newton_step)
+        va, vb = qa[j], qb[j]
         s1 = (vb - va) * iab
-        s2 = ((vc - vb) * ibc - s1) * iac
-        r = va - c0
+        s2 = ((qq[j] - vb) * ibc - s1) * iac
+        r = va - qc[j]
         dr = s1 + s2 * ab  # the model's slope at a
+        wj = w[j]
         g += wj * r * dr
         h += wj * (dr * dr + 2.0 * r * s2)
     return (a - g / h if h > 0.0 else math.nan), h
@@ -1361,13 +1437,14 @@ def _branch_search(
     ctx: _Search, branch: _Branch, x0: float, f0: float, q0: list[float]
 ) -> _BranchMinimum | None:
     """The closest solution along one branch near J2 = x0, by a Gauss-Newton step and then
-    successive parabolic interpolation.
+    Newton steps on the joint paths.
 
     Starts from x0 [rad] (cost f0, solution q0) and x0 + FAST_STEP (- at the upper J2 limit),
-    steps from these two by :func:`_gauss_newton_step`, then to the vertex of the parabola
-    through the costs of the three closest points so far (by :func:`_newton_step` once a
-    parabola fails: not convex, too long a step, or no progress), until a step would gain
-    less than FAST_FTOL. Steps are clipped into the known within-limit J2 interval:
+    steps from these two by :func:`_gauss_newton_step`, then by :func:`_newton_step` from the
+    three closest points so far (rather than to the vertex of the parabola through their
+    costs, which the spread of the first three points misleads: on the benchmark's targets
+    that took 4.2 evaluations a search, these 3.8), until a step would gain less than
+    FAST_FTOL. Steps are clipped into the known within-limit J2 interval:
     the J2 limits, narrowed where a point broke another joint's limit and
     :func:`_limit_crossing` located the crossing (which then counts as a point), so a minimum
     on a joint limit is found as well (a probe FAST_PROBE inside tells it from one inside).
@@ -1381,34 +1458,25 @@ def _branch_search(
         return None
     x = x0 + FAST_STEP if x0 + FAST_STEP <= hi2 else x0 - FAST_STEP
     pts = [(f0, x0, q0)]  # the three closest points: (cost, J2, q), pts[0] the closest
-    newton = False  # once a parabolic step fails, Newton steps on the joint paths
     seen_from = seen_to = x0
     for n_steps in range(FAST_ITERATIONS + 1):
         if n_steps:
             pts.sort()  # by cost
-            del pts[3:]
             if len(pts) == 2:
-                x_step, h = _gauss_newton_step(pts[0][1], pts[0][2], pts[1][1], pts[1][2], qc, w)
-            elif newton:
-                x_step, h = _newton_step(pts, qc, w)
+                p0, p1 = pts
+                a = p0[1]
+                x_step, h = _gauss_newton_step(a, p0[2], p1[1], p1[2], qc, w)
+                gap = abs(p1[1] - a)  # how local the model is
             else:
-                # The parabola through the three costs, from divided differences (in any
-                # order): p(x) = fa + dab (x - a) + h (x - a) (x - b), convex if h > 0.
-                (fa, a, _), (fb, b, _), (fc, c, _) = pts
-                dab = (fb - fa) / (b - a)
-                h = ((fc - fb) / (c - b) - dab) / (c - a)
-                x_step = 0.5 * (a + b) - dab / (2.0 * h) if h > 0.0 else math.nan
-                if not (h > 0.0 and abs(x_step - a) <= FAST_MAX_STEP):
-                    newton = True
-                    x_step, h = _newton_step(pts, qc, w)
+                del pts[3:]
+                p0, p1, p2 = pts
+                a = p0[1]
+                x_step, h = _newton_step(p0, p1, p2, qc, w)
+                gap = min(abs(p1[1] - a), abs(p2[1] - a))
             if not h > 0.0:
                 return None
-            a = pts[0][1]
-            x = min(max(x_step, lo2), hi2)
+            x = lo2 if x_step < lo2 else (hi2 if x_step > hi2 else x_step)
             step = abs(x - a)
-            gap = abs(pts[1][1] - a)  # how local the model is
-            if len(pts) == 3:
-                gap = min(gap, abs(pts[2][1] - a))
             if x == a and gap > 2.0 * FAST_PROBE:
                 # The step leaves the J2 interval at its closest point, which is on a bound:
                 # a minimum on the bound only if the cost rises into the interval, which a
@@ -1417,7 +1485,7 @@ def _branch_search(
             elif h * step * step < FAST_FTOL:  # the predicted gain, or less
                 if gap <= FAST_STEP:
                     return _BranchMinimum(
-                        pts[0][0], a, pts[0][2], h, n_steps + 1, lo2, hi2, seen_from, seen_to
+                        p0[0], a, p0[2], h, n_steps + 1, lo2, hi2, seen_from, seen_to
                     )
                 # a model from far points may misjudge the gain: probe next to the closest
                 x = a + math.copysign(max(step, FAST_PROBE), x_step - a)
@@ -1428,7 +1496,10 @@ def _branch_search(
         q = _branch_angles(tgt, geo, x, branch)
         if q is None:  # the branch ends (a fold)
             return None
-        seen_from, seen_to = min(seen_from, x), max(seen_to, x)
+        if x < seen_from:
+            seen_from = x
+        elif x > seen_to:
+            seen_to = x
         sol = _within_limits(q, lo, hi, qc, w)
         if sol is not None:
             point = (sol[0], x, sol[1])
@@ -1443,10 +1514,7 @@ def _branch_search(
             else:
                 lo2 = crossing[1]
         if len(pts) == 3 and not point[0] < pts[2][0]:  # no progress
-            if newton:
-                return None
-            newton = True
-            continue
+            return None
         pts.append(point)
     return None
 
