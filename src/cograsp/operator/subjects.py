@@ -12,17 +12,22 @@ Every parameter says where it comes from. Two kinds:
   subject, grasping from above, see its entry). Never against any
   assisted result (r < inf, human-aided): those are what the simulation must *predict*.
 
-Calibration method, subjects 1-5: the simulated trial itself. Full teleoperation of the can
-through the IR scenario at r = inf (:func:`cograsp.scenarios.ir.run_ir_session`, the operator
-closes the hand, the grasp check lifts and judges), 10 trials per setting; only
-``depth_bias_sigma_m`` was adjusted (the skill parameters keep the ordering set by hand at
-first). Round 1 (seeds 1000-1009) at the earlier sigmas 0.012, 0.036, 0.075, 0.038, 0.013:
-5, 1, 0, 1, 2 of 10; round 2 (seeds 2000-2009) at 0.004, 0.022, 0.030, 0.022, 0.006: 6, 1,
-1, 3, 7 of 10; the values below interpolate toward 7, 3, 2, 3, 6. A perfect operator (no
-noise, no misjudgement) succeeds 6 of 6, so the failures come from the person model.
-``cograsp reproduce calibrate-subjects`` measures the result on its own seeds. (The
-'default' subject is calibrated on Table 3.3's full teleoperation; see
-:mod:`cograsp.scenarios.teleop`.)
+Calibration method: the simulated trial itself, by ``cograsp reproduce fit-subjects --seed 1
+--workers 2`` (:mod:`cograsp.experiments.fit_subjects`; seeds of its own, never those of the
+evaluation runs). Subjects 1-5: full teleoperation of the can through the IR scenario at
+r = inf (:func:`cograsp.scenarios.ir.run_ir_session`, the operator closes the hand, the grasp
+check lifts and judges); 'default': full teleoperation of the can and the tape from above
+(:func:`cograsp.scenarios.teleop.run_teleop`). Only ``depth_bias_sigma_m`` is fitted (the
+skill parameters keep the ordering set by hand at first): 10 trials at each sigma of 0, 10,
+20, 30, 45 mm, a logistic curve of success against sigma by maximum likelihood, met at the
+thesis' rate. Fitted on 16 Dec 2026 with the revised hand (824 s): subjects 1-5 at 0 / 10 /
+20 / 30 / 45 mm: 10, 9, 4, 3, 4; 10, 10, 6, 6, 2; 8, 10, 6, 6, 7; 10, 10, 8, 6, 3; 10, 7, 8,
+6, 4 of 10; 'default' can 10, 5, 7, 1, 3 and tape 4, 7, 4, 2, 3 of 10. Subject 3's target
+(2 of 10) lies below every simulated rate, so its sigma is the grid's top, 45 mm: the
+simulated subject 3 stays more successful than the thesis' (the contact cue and the
+grasp's tolerance keep about half of the trials). A noise-free operator succeeds every
+time at sigma 0, so the failures come from the person model. ``cograsp reproduce
+calibrate-subjects`` measures the result on the evaluation seeds.
 
 Thesis 3.4.2: five healthy right-handed subjects, 3 male and 2 female (subjects 3 and 4), all
 naive to teleoperation.
@@ -177,34 +182,26 @@ SUBJECTS: dict[str, Subject] = {
     s.name: s
     for s in (
         # Table 3.3's full-teleoperation row (can 4, bottle 3, tape 9 of 10), grasps from
-        # above (cograsp.scenarios.teleop). Only depth_bias_sigma_m is calibrated, the rest
-        # are the defaults above: maximum binomial likelihood of the row's can and tape
-        # entries over sigma in {0, 5, 10, 15, 20, 29} mm, simulated on seeds of their own
-        # (`cograsp reproduce` seed 1, not the table's seed 0), 40 trials per object at
-        # 0-10 mm: can 13, 16, 16 and tape 27, 21, 18 of 40 (log-likelihood -11.6, -13.3,
-        # -14.5); 20 per object above: can 7, 4, 7, tape 3, 5, 1 of 20. With no per-trial
-        # bias, depth_gain, the per-look depth noise and the undershoot on the way down
-        # still leave the hand 1-4 cm too high at closing in about half the trials. (The
-        # closing threshold 15 mm fits as well, -11.6, 25 mm worse, -15.8, so it keeps its
-        # default.) The bottle entry does not enter: this hand model cannot grasp the
-        # bottle from above at all (see cograsp.scenarios.teleop), whatever the operator
-        # does.
-        Subject("default", depth_bias_sigma_m=0.0),
+        # above (cograsp.scenarios.teleop); fitted on the can and the tape pooled (0.65, see
+        # the module docstring). The bottle entry does not enter: from above the hand model
+        # knocks the bottle over before closing (see cograsp.scenarios.teleop), whatever the
+        # operator does.
+        Subject("default", depth_bias_sigma_m=0.004),
         # Table 3.4 r = inf: 7/10, male: the most skilled.
         Subject("subject1", correction_gain=0.85, closing_threshold_m=0.015,
-                depth_bias_sigma_m=0.003, motor_noise_k=0.06),
+                depth_bias_sigma_m=0.017, motor_noise_k=0.06),
         # 3/10, male.
         Subject("subject2", correction_gain=0.7, closing_threshold_m=0.022,
-                depth_bias_sigma_m=0.017),
+                depth_bias_sigma_m=0.039),
         # 2/10, female.
         Subject("subject3", stature_m=STATURE_FEMALE_M, correction_gain=0.65,
-                closing_threshold_m=0.025, depth_bias_sigma_m=0.025, reaction_time_s=0.28),
+                closing_threshold_m=0.025, depth_bias_sigma_m=0.045, reaction_time_s=0.28),
         # 3/10, female.
         Subject("subject4", stature_m=STATURE_FEMALE_M, correction_gain=0.7,
-                closing_threshold_m=0.022, depth_bias_sigma_m=0.019),
+                closing_threshold_m=0.022, depth_bias_sigma_m=0.043),
         # 6/10, male.
         Subject("subject5", correction_gain=0.8, closing_threshold_m=0.017,
-                depth_bias_sigma_m=0.008),
+                depth_bias_sigma_m=0.031),
     )
 }
 """The named subjects; Table 3.4 success targets at r = inf in the comments."""
