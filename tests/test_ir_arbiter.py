@@ -163,14 +163,14 @@ def test_level_side_orientation_squares_the_heading_when_asked() -> None:
     assert abs(level_side_orientation(R)[0, 1]) > 0.1  # without a heading the yaw stays
 
 
-def test_rotation_turns_about_sensor_2() -> None:
-    """Orientation increments turn the desired hand about sensor 2's optical origin."""
+def test_rotation_turns_about_the_point_sensor_2_sees() -> None:
+    """Orientation increments turn the desired hand about the face point r2 ahead of sensor 2."""
     from cograsp.robot.model_builder import IR2_POS
 
     station, robot = _station(FakeSensors((0.06, 0.06, 0.085)), ratio=0.0, orientation=True)
     _run(station, [Q4])
     arb = station.arbiter
-    c = np.asarray(IR2_POS)
+    c = np.asarray(IR2_POS) + np.array([0.0, 0.06, 0.0])  # r2 = 6 cm along +y_tool
 
     def s2() -> np.ndarray:
         T = arb._T_des  # type: ignore[attr-defined]

@@ -236,6 +236,38 @@ def test_orientation_aligns_the_palm_with_a_tilted_face(about_z_deg: float,
     assert err_deg < 3.6  # thesis Fig. 3.18: 0.16-3.61 deg
 
 
+def test_orientation_does_not_return_after_it_converged() -> None:
+    """Once the face is matched, a later difference (an edge) moves position, not roll."""
+    a = IRAssist(ORIENT)
+    phases = [a.update((0.09, 0.09, 0.07), NO_TELEOP, DT).phase for _ in range(3)]
+    assert phases[-1] is AssistPhase.ORIENT
+    for _ in range(30):  # the face is square now: the filtered difference decays, converged
+        out = a.update((0.09, 0.09, 0.09), NO_TELEOP, DT)
+    assert out.phase is AssistPhase.POSITION
+    for _ in range(10):  # sensor 3 past the far edge sees the box's side face, 3 cm farther
+        out = a.update((0.09, 0.09, 0.115), NO_TELEOP, DT)
+        assert out.phase is AssistPhase.POSITION and out.d_roll_rad == 0.0
+
+
+def test_a_square_face_skips_the_orientation_for_the_episode() -> None:
+    """A face square at first sight (settled filter) latches the orientation off."""
+    a = IRAssist(ORIENT)
+    for _ in range(10):
+        a.update((0.09, 0.09, 0.09), NO_TELEOP, DT)
+    out = a.update((0.09, 0.09, 0.07), NO_TELEOP, DT)
+    assert out.phase is AssistPhase.POSITION
+
+
+def test_orientation_runs_again_after_the_object_was_lost() -> None:
+    """A new detection episode (after lost_hold_s of nothing) may orient again."""
+    a = IRAssist(ORIENT)
+    for _ in range(10):
+        a.update((0.09, 0.09, 0.09), NO_TELEOP, DT)
+    for _ in range(int(ORIENT.lost_hold_s / DT) + 2):
+        a.update((L2, L2, L2), NO_TELEOP, DT)
+    assert a.update((0.09, 0.09, 0.07), NO_TELEOP, DT).phase is AssistPhase.ORIENT
+
+
 # --- closing and events (thesis 3.4.2) --------------------------------------------------
 
 CLOSE = replace(CFG, ratio=0.0, orientation=False, close_needs_edges=False)

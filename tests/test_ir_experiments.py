@@ -163,3 +163,28 @@ def test_ir_operator_reaches_the_via_point_beside_before_the_grasp_pose() -> Non
         src.read()
         np.testing.assert_allclose(src.operator.goal_world, goal)
         assert not src.closed
+
+
+def test_fig_3_18_face_offset_keeps_all_three_sensors_on_the_face() -> None:
+    """fig-3.18: at every yaw sample r2 and r3 on the turned face stay inside [l1, l2]."""
+    import math
+
+    from cograsp.experiments.fig_3_18 import FACE_BACKOFF_M, FACE_PIVOT_M, YAW_SAMPLES_DEG
+    from cograsp.grasping.ir_assist import IR_L1_M, IR_L2_M, SENSOR_SPACING_M
+    from cograsp.scenarios.ir import START_DEPTH_M
+
+    for yaw in YAW_SAMPLES_DEG:
+        t = math.radians(yaw)
+        depth = START_DEPTH_M + FACE_BACKOFF_M * abs(math.tan(t))  # at the face centre
+        r2 = depth - FACE_PIVOT_M * math.tan(t)
+        r3 = r2 + SENSOR_SPACING_M * math.tan(t)
+        assert IR_L1_M < min(r2, r3) and max(r2, r3) < IR_L2_M - 0.005
+
+
+def test_fig_3_18_quick_run_matches_the_face_at_minus_45() -> None:
+    """fig-3.18: the face turned -45 deg is matched within 10 deg and the box is not pushed."""
+    from cograsp.experiments.fig_3_18 import FIG_3_18
+
+    out = FIG_3_18.run_trial({"kind": "yaw", "angle_deg": -45.0}, 1)
+    assert out["yaw_error_deg"] < 10.0  # was 10.7 deg with the box pushed to 9 deg
+    assert abs(out["object_yaw_deg"] + 45.0) < 1.0

@@ -13,10 +13,13 @@ its "cube") from yaw ``BOX_FACE_YAW_DEG`` = 0, its 137 mm wide side facing the s
 about the vertical tilts that vertical face about x_tool (the vertical), which the assistance's
 roll (eq. 2.36, 2.38, sensors 2 and 3, 4.5 cm apart across the face) matches, the thesis' "yaw"
 of the hand; Table 3.5's 57 mm face would leave sensor 3 off the face at +-45 deg (40 mm
-projected), breaking the flat-face assumption of 2.3.3. Sensor 2
-starts facing the middle of the face (``centred``), so that all three sensors see it at every
-theta. The yaw test does not grasp: the hand stays open (the preshaped thumb would reach
-the 137 mm face and push the box) and the steady-state orientation is read after
+projected), breaking the flat-face assumption of 2.3.3. The hand starts as ``centred``
+(sensor 2 at the box's middle, 7.5 cm out) and the box is offset per theta (``face_offset``)
+so that the turned face's centre lies midway between sensors 2 and 3, backed off
+1.5 |tan theta| cm: all three sensors see the face at every theta and the hand does not touch
+it (see FACE_PIVOT_M, FACE_BACKOFF_M). The yaw test does not grasp: the hand stays open
+(the preshaped thumb would reach the 137 mm face and push the box) and the steady-state
+orientation is read after
 ``AUTONOMOUS_TIMEOUT_S`` or at the auto-close, whichever comes first.
 
 Error: |hand yaw - face yaw| at the end of the trial (the hand's palm normal about the
@@ -53,6 +56,31 @@ FAILING_ANGLES_DEG = (105, 120, 135)
 """Table 3.5's failing angles, rerun with the adjustment."""
 
 
+FACE_PIVOT_M = 0.0225
+"""The face is turned about its centre, which stays this far [m] ahead of sensor 2 along the
+face (midway between sensors 2 and 3): r3 - r2 = 0.045 tan(theta) then splits evenly about
+the start depth, so that at +-45 deg both readings stay inside [l1, l2] (2.3.3 assumes all
+three sensors see the face; with the face centred on sensor 2, r3 = 7.5 +- 4.5 cm is out of
+range at +-45 deg; turned about the box's centre the face also shifts 2.85 sin(theta) cm, and
+at theta <= -30 deg sensor 3 looked past its edge at the side face)."""
+
+FACE_BACKOFF_M = 0.015
+"""The face moves back by this times |tan(theta)| [m] (1.5 cm at 45 deg): a face turned about
+its centre brings its near end toward the hand, and at 45 deg it met the palm at the start."""
+
+
+def face_offset(theta: float) -> tuple[float, float]:
+    """Object offset (dx, dy) [m, world] for the box turned by theta [rad] (see FACE_PIVOT_M)."""
+    import math
+
+    from cograsp.grasping.catalog import get_object
+
+    half_depth = get_object(YAW_TEST_OBJECT).parts[0].size[1]
+    dx = FACE_PIVOT_M - half_depth * math.sin(theta)
+    dy = half_depth * (math.cos(theta) - 1.0) + FACE_BACKOFF_M * abs(math.tan(theta))
+    return dx, dy
+
+
 def _plan(quick: bool) -> list[dict[str, Any]]:
     yaws = (-45.0, 0.0, 45.0) if quick else YAW_SAMPLES_DEG
     plan: list[dict[str, Any]] = [{"kind": "yaw", "angle_deg": y} for y in yaws]
@@ -73,8 +101,10 @@ def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
         from cograsp.scenarios.ir import run_ir_autonomous
 
         base = float(np.deg2rad(BOX_FACE_YAW_DEG))
-        yaw = base + float(np.deg2rad(params["angle_deg"]))
-        res = run_ir_autonomous(YAW_TEST_OBJECT, seed=seed, yaw=yaw, start_yaw=base,
+        theta = float(np.deg2rad(params["angle_deg"]))
+        dx, dy = face_offset(theta)
+        res = run_ir_autonomous(YAW_TEST_OBJECT, seed=seed, dx=dx, dy=dy, yaw=base + theta,
+                                start_yaw=base,
                                 approach="side", centred=True, orientation=True, ratio=0.0,
                                 lift=False, hand="open")
         d = res.result.details

@@ -35,6 +35,12 @@ r2 = d.
 Orientation (2.3.3), eq. 2.36-2.43, runs before the position adjustment: while every sensor
 sees the object (the flat-face assumption) and the face is not yet parallel to the palm, only
 roll alpha and yaw gamma move, driven by F_alpha = -(r3 - r2) and F_gamma = -(r1 - r2).
+It runs once per detection episode: it ends when it converges, when the face is already
+square (within ``orient_enter_m`` on a settled filter) or on its timeout, and comes back only
+after the object has been lost. Re-entering during the position adjustment, where sensors 1
+and 3 sit on the edges (eq. 2.23-2.24) and may see past the face, turned the hand a few
+centimetres from the face and pushed the box (fig-3.18 at -45 deg: 6 re-entries, the box
+pushed from -45 to +9 deg).
 
     Sign note: the thesis' printed eq. 2.42-2.43 (alpha'' = -c alpha' + F_alpha,
     gamma'' = -c gamma' - F_gamma) contradict its own rule tables 2.38-2.39 (r3 < r2: negative
@@ -356,10 +362,11 @@ class IRAssist:
         self.yaw_rad = 0.0  # accumulated IR yaw gamma (before lambda_IR) [rad]
         self._orienting = False
         self._orient_time = 0.0
-        self._orient_done = False  # the timeout ended this episode's orientation
+        self._orient_done = False  # this episode's orientation is over (converged or timed out)
         self._ea = 0.0  # filtered r3 - r2 [m]
         self._eg = 0.0  # filtered r1 - r2 [m]
         self._filter_valid = False
+        self._filter_age = 0.0  # how long [s] the filter has run on three readings
         self._close_timer = 0.0
         self.close_request = False
         self._episode = False  # an object has been seen and not lost since
@@ -461,13 +468,21 @@ class IRAssist:
                 g = dt / (c.orient_filter_s + dt)
                 self._ea += g * (ea - self._ea)
                 self._eg += g * (eg - self._eg)
+                self._filter_age += dt
             else:
                 self._ea, self._eg, self._filter_valid = ea, eg, True
+                self._filter_age = 0.0
             big = max(abs(self._ea), abs(self._eg))
             if self._orienting:
                 orienting = big >= c.orient_exit_m
+                # Converged: the position adjustment follows and the orientation is over for
+                # this episode (see the module docstring, "Orientation ... runs before").
+                self._orient_done = not orienting
             else:
                 orienting = big > c.orient_enter_m
+                # A face already square to within orient_enter_m, judged on a settled filter:
+                # nothing to adjust, and nothing later in this episode either.
+                self._orient_done = not orienting and self._filter_age >= c.orient_filter_s
         else:
             self._filter_valid = False
         if orienting:

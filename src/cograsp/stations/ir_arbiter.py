@@ -21,10 +21,14 @@ The control loop of Fig. 2.24, one robot-station cycle (30 Hz) at a time:
    solution exists, damped least squares on the DH Jacobian
    (:func:`cograsp.robot.cartesian.move_tool`) takes the closest reachable step. (DLS alone
    drifts through the arm's redundancy as increments accumulate: in the orientation test the
-   elbow ended straight against its limit and J6 on its stop.) Orientation increments turn
-   the hand about sensor 2's optical origin (``rotation_centre_tool``), the point whose
-   reading the roll and yaw compare the others with: turning about the tool origin, 4 cm
-   behind it, also moved sensor 2 toward the face and the readings with it.
+   elbow ended straight against its limit and J6 on its stop.) Orientation increments
+   (eq. 2.42-2.43) turn the hand about the point of the face that sensor 2 sees, r2 ahead of
+   its optical origin (``rotation_centre_tool``, ``rotate_about_face``): sensor 2's reading,
+   which the roll and yaw compare the others with, stays put and all three beams stay on the
+   face (the flat-face assumption of 2.3.3). Turning about the optical origin instead slides
+   the beams along a turned face by r2 tan(angle) (8 cm for a 45 deg face at 11 cm: sensor 3
+   fell off the 137 mm face of fig-3.18 and the adjustment stopped 15 deg short); turning
+   about the tool origin, 4 cm behind, also moved sensor 2 toward the face.
 3. **Closing**: the assistance's latched close request (auto-close: r2 < 5 cm, r1 and r3 >
    10 cm; or the operator's raised left hand, the manual override, thesis 3.4.2) becomes
    :attr:`ArbiterOutput.close_request`; the station then closes the hand.
@@ -164,6 +168,8 @@ class IRArbiter:
         side_heading_world: with ``level_on_engage``, the palm normal's heading [world] held
             in the combined mode (default +y: the robot's left, the square side approach of
             every autonomous IR trial); None keeps the heading the operator's arm posture gave.
+        rotate_about_face: turn about the face point r2 ahead of ``rotation_centre_tool``
+            (the module docstring); False: about ``rotation_centre_tool`` itself.
             Teleoperating J0..J3 with a held wrist turns the palm 6-13 deg off square at the
             IR placement (fig-3.9 replays), and a can is then grasped by the fingertips or
             missed: a perfect simulated operator at the pre-grasp, r = inf, 0/6.
@@ -178,6 +184,7 @@ class IRArbiter:
     level_on_engage: bool = True
     rotation_centre_tool: tuple[float, float, float] = IR2_POS
     side_heading_world: tuple[float, float, float] | None = (0.0, 1.0, 0.0)
+    rotate_about_face: bool = True
 
     def __post_init__(self) -> None:
         if self.sensors is None:
@@ -259,8 +266,11 @@ class IRArbiter:
         self._T_des[:3, 3] += R @ np.asarray(out.delta_p_tool)
         rv = out.rotvec_delta_tool
         if rv[0] != 0.0 or rv[1] != 0.0 or rv[2] != 0.0:
-            # Turn about the rotation centre c: p' = p + R c - R' c.
+            # Turn about the rotation centre c: p' = p + R c - R' c. With ``rotate_about_face``
+            # c is the point of the face that sensor 2 sees, r2 ahead of it along +y_tool.
             c = np.asarray(self.rotation_centre_tool, dtype=float)
+            if self.rotate_about_face:
+                c = c + np.array([0.0, float(readings[1]), 0.0])
             R_new = R @ Rotation.from_rotvec(rv).as_matrix()
             self._T_des[:3, 3] += (R - R_new) @ c
             self._T_des[:3, :3] = R_new
