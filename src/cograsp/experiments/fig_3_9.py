@@ -6,9 +6,13 @@ selected in the conditions that the IR sensors could detect the object", played 
 successful, and the per-axis variance of the grasp position (the centre of sensor 3) drops
 from (3.09e-4, 1.7e-3, 3.49e-4) to (1.84e-4, 1.25e-4, 1.11e-4) m^2.
 
-Here each candidate trial records a live full-teleoperation run of the simulated operator
-(subject ``default``, :func:`cograsp.scenarios.ir.run_ir_session` at r = inf, side approach)
-as MCAP through :class:`cograsp.operator.recording.RecordingWriter`, then replays the file
+Here each candidate trial records a live full-teleoperation run of a simulated operator
+(:func:`cograsp.scenarios.ir.run_ir_session` at r = inf, side approach). The thesis does not
+say who recorded the runs; they were made in the IR set-up, for which the five simulated
+subjects are calibrated (Table 3.4's r = inf row, :mod:`cograsp.operator.subjects`), so the
+candidates are recorded by subjects 1-5 in turn (:data:`RECORDING_SUBJECTS`; the 'default'
+subject is calibrated on Table 3.3's grasps from above instead). Each run is stored
+as MCAP through :class:`cograsp.operator.recording.RecordingWriter`, then the file is replayed
 through :class:`cograsp.operator.recording.ReplaySource` twice on the same world: r = inf
 with the recorded hand states (the operator closes), and r = 0 (the auto-close closes; the
 recorded right-hand states are not forwarded, as in the assisted trials of 3.4.2). The robot
@@ -34,6 +38,8 @@ N_KEPT = 15
 CANDIDATES = 24
 """Recorded candidates, of which the first N_KEPT with a detection are kept."""
 QUICK_CANDIDATES = 3
+RECORDING_SUBJECTS = ("subject1", "subject2", "subject3", "subject4", "subject5")
+"""Who records candidate k: RECORDING_SUBJECTS[k % 5] (module docstring)."""
 
 THESIS = {
     "success": {"teleop": 5, "assisted": 15},
@@ -45,7 +51,8 @@ THESIS = {
 
 
 def _plan(quick: bool) -> list[dict[str, Any]]:
-    return [{"candidate": k} for k in range(QUICK_CANDIDATES if quick else CANDIDATES)]
+    return [{"candidate": k, "subject": RECORDING_SUBJECTS[k % len(RECORDING_SUBJECTS)]}
+            for k in range(QUICK_CANDIDATES if quick else CANDIDATES)]
 
 
 def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
@@ -54,7 +61,8 @@ def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
     out: dict[str, Any] = {}
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "teleop.mcap"
-        rec = run_ir_session("can", seed=seed, ratio=math.inf, recording=path, lift=False)
+        rec = run_ir_session("can", seed=seed, subject=params["subject"], ratio=math.inf,
+                             recording=path, lift=False)
         out["detected"] = rec.first_detection_s is not None
         for mode, ratio in (("teleop", math.inf), ("assisted", 0.0)):
             tr = run_ir_session("can", seed=seed, ratio=ratio, replay=path)
