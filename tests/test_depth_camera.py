@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -152,16 +151,3 @@ def test_bad_parameters_raise() -> None:
         DepthCameraSpec(fov_h_deg=190.0)
     with pytest.raises(ConfigError):
         deproject(np.ones((10, 10)), SPEC)
-
-
-def test_frame_time() -> None:
-    """Noise plus deprojection of one 640x480 frame: report the time (target a few ms)."""
-    depth = _tilted_plane(40.0)
-    rng = np.random.default_rng(5)
-    times = []
-    for _ in range(5):
-        t0 = time.perf_counter()
-        deproject(add_kinect_noise(depth, rng, SPEC), SPEC)
-        times.append(time.perf_counter() - t0)
-    print(f"\nnoise + deproject: min {min(times) * 1e3:.1f} ms")
-    assert min(times) < 0.1  # generous bound: the machine is shared

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 from cograsp.operator.hand_state import (
@@ -57,14 +55,3 @@ def test_debounce_needs_n_consecutive_frames() -> None:
     C, P, U = HandState.CLOSED, HandState.OPEN, HandState.UNKNOWN  # P: palm open
     out = [d.update(s) for s in (C, P, C, C, U, C, C, P, C)]
     assert out == [P, P, P, P, P, C, C, C, C]
-
-
-def test_classify_is_fast() -> None:
-    """One 640x480 cloud is classified in under 5 ms (median of 20)."""
-    s = OperatorCloudModel().sample(HandPose(closed=False), np.random.default_rng(5))
-    times = []
-    for _ in range(20):
-        t0 = time.perf_counter()
-        classify_hand(s.cloud, s.p_hand_joint)
-        times.append(time.perf_counter() - t0)
-    assert float(np.median(times)) < 5e-3

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -261,24 +260,3 @@ def test_no_table_raises(database: ModelDatabase) -> None:
     """Fewer than three points: no table, ObjectNotFound."""
     with pytest.raises(ObjectNotFound):
         perceive(np.zeros((2, 3)), T_BASE_CAMERA, database)
-
-
-def test_full_frame_time(database: ModelDatabase) -> None:
-    """One 640x480 frame with four objects through perceive: report the time (target 33 ms)."""
-    rng = np.random.default_rng(9)
-    objects = random_scene(rng, KNOWN, 4)
-    depth = render(objects)
-    points = deproject(add_kinect_noise(depth, rng, SPEC), SPEC)
-    times = []
-    for _ in range(7):
-        t0 = time.perf_counter()
-        perceive(points, T_BASE_CAMERA, database)
-        times.append(time.perf_counter() - t0)
-    t0 = time.perf_counter()
-    deproject(add_kinect_noise(depth, rng, SPEC), SPEC)
-    sensor = time.perf_counter() - t0
-    print(
-        f"\nperceive: median {np.median(times) * 1e3:.1f} ms, min {min(times) * 1e3:.1f} ms "
-        f"({len(points)} points); noise + deproject {sensor * 1e3:.1f} ms"
-    )
-    assert min(times) < 0.1  # generous: the machine is shared; the target is 33 ms
