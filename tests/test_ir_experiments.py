@@ -188,3 +188,20 @@ def test_fig_3_18_quick_run_matches_the_face_at_minus_45() -> None:
     out = FIG_3_18.run_trial({"kind": "yaw", "angle_deg": -45.0}, 1)
     assert out["yaw_error_deg"] < 10.0  # was 10.7 deg with the box pushed to 9 deg
     assert abs(out["object_yaw_deg"] + 45.0) < 1.0
+
+
+def test_fig_3_18_reads_the_yaw_after_the_last_orient_tick() -> None:
+    """Convergence is the first recorded cycle after the last 'orient' tick; with none, the
+    first after the detection; with no detection, None."""
+    from types import SimpleNamespace as NS
+
+    from cograsp.experiments.fig_3_18 import _converged_index
+
+    def res(phases: list[str]) -> NS:
+        trace = [NS(t=0.1 * k, phase=p) for k, p in enumerate(phases)]
+        return NS(arbiter=NS(trace=trace), t=[0.1 * k + 0.05 for k in range(len(phases))])
+
+    assert _converged_index(res(["teleop", "orient", "orient", "position", "orient",
+                                 "position", "position"])) == 4
+    assert _converged_index(res(["teleop", "teleop", "position", "position"])) == 2
+    assert _converged_index(res(["teleop", "teleop"])) is None

@@ -22,9 +22,12 @@ it (see FACE_PIVOT_M, FACE_BACKOFF_M). The yaw test does not grasp: the hand sta
 orientation is read after
 ``AUTONOMOUS_TIMEOUT_S`` or at the auto-close, whichever comes first.
 
-Error: |hand yaw - face yaw| at the end of the trial (the hand's palm normal about the
-vertical; the yaw of the box's face, its yaw less BOX_FACE_YAW_DEG, measured at the end since
-the hand may push it; wrapped to +-90 deg since the face is symmetric).
+Error: |hand yaw - face yaw| when the orientation adjustment has converged, as the thesis
+compares "the steady state yaw orientation after the algorithm converges" (the hand's palm
+normal about the vertical; the yaw of the box's face, its yaw less BOX_FACE_YAW_DEG, at the
+same moment, since the hand may have pushed it; wrapped to +-90 deg since the face is
+symmetric). ``yaw_error_at_end_deg`` is the same at the end of the trial, after the position
+adjustment, which may push the box further.
 """
 
 from __future__ import annotations
@@ -94,6 +97,29 @@ def _wrap90(a: float) -> float:
     return (a + 90.0) % 180.0 - 90.0
 
 
+def _converged_index(res: Any) -> int | None:
+    """Index into the recorded cycles where the orientation adjustment has converged.
+
+    The thesis compares "the steady state yaw orientation after the algorithm converges" with
+    the object's (3.4.5): the first recorded cycle after the last ``orient`` tick of the
+    arbiter. With no ``orient`` tick (a face already square), the first cycle after the first
+    detection: there was nothing to adjust. None when nothing was detected.
+    """
+    trace = res.arbiter.trace
+    orient = [s.t for s in trace if s.phase == "orient"]
+    if orient:
+        t_c = orient[-1]
+    else:
+        seen = [s.t for s in trace if s.phase != "teleop"]
+        if not seen:
+            return None
+        t_c = seen[0]
+    for i, t in enumerate(res.t):
+        if t > t_c:
+            return i
+    return len(res.t) - 1 if res.t else None
+
+
 def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
     if params["kind"] == "yaw":
         import numpy as np
@@ -106,22 +132,30 @@ def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
         res = run_ir_autonomous(YAW_TEST_OBJECT, seed=seed, dx=dx, dy=dy, yaw=base + theta,
                                 start_yaw=base,
                                 approach="side", centred=True, orientation=True, ratio=0.0,
-                                lift=False, hand="open")
+                                lift=False, hand="open", record=True)
         d = res.result.details
         face = _wrap90(d["object_yaw_deg"] - BOX_FACE_YAW_DEG)  # the face's yaw
-        err = abs(_wrap90(d["hand_yaw_deg"] - face))
-        return {"yaw_error_deg": err, "hand_yaw_deg": d["hand_yaw_deg"],
-                "object_yaw_deg": face, "auto_closed": d["auto_closed"],
-                "detected": d["detected"], "success": d["auto_closed"]}
+        err_end = abs(_wrap90(d["hand_yaw_deg"] - face))
+        k = _converged_index(res)
+        hand_c = res.yaw_hand_deg[k] if k is not None else d["hand_yaw_deg"]
+        face_c = (_wrap90(res.yaw_object_deg[k] - BOX_FACE_YAW_DEG) if k is not None else face)
+        return {"yaw_error_deg": abs(_wrap90(hand_c - face_c)), "hand_yaw_deg": hand_c,
+                "object_yaw_deg": face_c, "converged_at_s": None if k is None
+                else res.t[k] - res.t[0], "yaw_error_at_end_deg": err_end,
+                "hand_yaw_at_end_deg": d["hand_yaw_deg"], "object_yaw_at_end_deg": face,
+                "auto_closed": d["auto_closed"], "detected": d["detected"],
+                "success": d["auto_closed"]}
     return run_box_trial(params, seed, orientation=True)
 
 
 def _summarise(trials: list[dict[str, Any]]) -> dict[str, Any]:
     yaw = [t for t in trials if t["params"]["kind"] == "yaw"]
     errs = {str(t["params"]["angle_deg"]): t["yaw_error_deg"] for t in yaw}
+    end = {str(t["params"]["angle_deg"]): t["yaw_error_at_end_deg"] for t in yaw}
     table = summarise_success([t for t in trials if t["params"]["kind"] == "table"])
     return {
         "yaw_error_deg": errs,
+        "yaw_error_at_end_deg": end,
         "max_error_deg": max(errs.values()) if errs else None,
         "min_error_deg": min(errs.values()) if errs else None,
         "table_3_5_with_adjustment": table,
@@ -141,7 +175,10 @@ def _figure(doc: dict[str, Any], path: Path) -> None:
     obj = [t["object_yaw_deg"] for t in trials]
     hand = [t["hand_yaw_deg"] for t in trials]
     ax.plot(obj, obj, "k--", lw=0.8, label="hand = object")
-    ax.plot(obj, hand, "o", color="tab:blue", label="hand yaw at the end (simulation)")
+    ax.plot(obj, hand, "o", color="tab:blue", label="hand yaw when converged (simulation)")
+    ax.plot([t["object_yaw_at_end_deg"] for t in trials],
+            [t["hand_yaw_at_end_deg"] for t in trials], "x", color="tab:orange",
+            label="at the end of the trial")
     ax.set_xlabel("object yaw [deg]")
     ax.set_ylabel("hand yaw [deg]")
     ax.set_title(f"Orientation adjustment (thesis error {THESIS_MIN_ERROR_DEG}-"

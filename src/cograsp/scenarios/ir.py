@@ -256,6 +256,10 @@ class IRAutonomousResult:
     t: list[float] = field(default_factory=list)
     p_sensor3: list[list[float]] = field(default_factory=list)
     p_object: list[list[float]] = field(default_factory=list)
+    yaw_hand_deg: list[float] = field(default_factory=list)
+    """Per cycle (``record``): the palm normal's yaw about the vertical [deg]."""
+    yaw_object_deg: list[float] = field(default_factory=list)
+    """Per cycle (``record``): the object's yaw about the vertical [deg]."""
 
 
 def run_ir_autonomous(
@@ -350,7 +354,10 @@ def run_ir_autonomous(
         if record:
             out.t.append(world.time)
             out.p_sensor3.append(sensor_positions_world(world.tool_pose("right"))[2].tolist())
-            out.p_object.append(world.object_pose(place.body_name)[0].tolist())
+            p_o, q_o = world.object_pose(place.body_name)
+            out.p_object.append(p_o.tolist())
+            out.yaw_hand_deg.append(_hand_yaw_deg(world.tool_pose("right"), approach))
+            out.yaw_object_deg.append(float(np.rad2deg(2.0 * math.atan2(q_o[3], q_o[0]))))
     T_tool = world.tool_pose("right")
     p_obj, q_obj = world.object_pose(place.body_name)
     obj_yaw = float(np.rad2deg(2.0 * math.atan2(q_obj[3], q_obj[0])))
