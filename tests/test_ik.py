@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -277,6 +278,17 @@ def test_fast_path_with_weights_is_as_close_as_the_sweep(monkeypatch: pytest.Mon
         assert math.isclose(fast.distance, math.sqrt(float(w @ (fast.q - qc) ** 2)), rel_tol=1e-9)
 
 
+def _branch_setup(side: str, user_limits: JointLimits) -> tuple[bool, list, Any, list, list]:
+    """Whether the flipped wrist counts, every (s3, s1, flipped) branch of a profile, the arm's
+    geometry and its DH-frame limits (lower, upper)."""
+    flip = ik._needs_flip(user_limits)
+    wrists = (False, True) if flip else (False,)
+    branches = [(s3, s1, f) for s3 in (1.0, -1.0) for s1 in (1.0, -1.0) for f in wrists]
+    geo = ik._geometry(side)  # type: ignore[arg-type]
+    lim = ik._dh_limits(user_limits, geo)
+    return flip, branches, geo, lim.lower.tolist(), lim.upper.tolist()
+
+
 def test_fast_path_check_matches_brute_force() -> None:
     """The fast path's check that no other branch has a closer grid candidate agrees with
     solving every branch at every grid sample (random targets, bounds, weights, skips; both
@@ -285,12 +297,7 @@ def test_fast_path_check_matches_brute_force() -> None:
     for side, user_limits, seed in (
         ("right", LIMITS, 26), ("left", LIMITS, 27), ("right", _wide_wrist_limits(), 30)
     ):
-        flip = ik._needs_flip(user_limits)
-        wrists = (False, True) if flip else (False,)
-        branches = [(s3, s1, f) for s3 in (1.0, -1.0) for s1 in (1.0, -1.0) for f in wrists]
-        geo = ik._geometry(side)  # type: ignore[arg-type]
-        lim = ik._dh_limits(user_limits, geo)
-        lower, upper = lim.lower.tolist(), lim.upper.tolist()
+        flip, branches, geo, lower, upper = _branch_setup(side, user_limits)
         grid = ik._grid_samples(side, lower[2], upper[2], ik.DEFAULT_FREE_SAMPLES)  # type: ignore[arg-type]
         Q, T = _targets(60, seed, side)
         for q, Tq in zip(Q, T, strict=True):
@@ -381,12 +388,7 @@ def test_best_at_matches_brute_force() -> None:
     for side, user_limits, seed in (
         ("right", LIMITS, 38), ("left", LIMITS, 39), ("right", _wide_wrist_limits(), 40)
     ):
-        flip = ik._needs_flip(user_limits)
-        wrists = (False, True) if flip else (False,)
-        branches = [(s3, s1, f) for s3 in (1.0, -1.0) for s1 in (1.0, -1.0) for f in wrists]
-        geo = ik._geometry(side)  # type: ignore[arg-type]
-        lim = ik._dh_limits(user_limits, geo)
-        lower, upper = lim.lower.tolist(), lim.upper.tolist()
+        flip, branches, geo, lower, upper = _branch_setup(side, user_limits)
         Q, T = _targets(60, seed, side)
         for q, Tq in zip(Q, T, strict=True):
             qc = (geo.signs * user_limits.clip(q + rng.normal(0.0, 0.3, 7))).tolist()

@@ -235,6 +235,11 @@ def _assist_config(ratio: float, orientation: bool, **overrides: Any) -> IRAssis
     return replace(IRAssistConfig(), ratio=ratio, orientation=orientation, **overrides)
 
 
+def _yaw_deg(quat_wxyz: FloatArray) -> float:
+    """Yaw [deg] about the vertical of an upright object's orientation quaternion."""
+    return float(np.rad2deg(2.0 * math.atan2(quat_wxyz[3], quat_wxyz[0])))
+
+
 def _hand_yaw_deg(T_world_tool: FloatArray, approach: str) -> float:
     """Yaw [deg] of the palm normal about the vertical (0 when it is +y_world for ``side``)."""
     y = T_world_tool[:3, 1]
@@ -352,15 +357,16 @@ def run_ir_autonomous(
                 monitor.observe()
         log.sample(robot)
         if record:
-            out.t.append(world.time)
-            out.p_sensor3.append(sensor_positions_world(world.tool_pose("right"))[2].tolist())
+            T_rec = world.tool_pose("right")
             p_o, q_o = world.object_pose(place.body_name)
+            out.t.append(world.time)
+            out.p_sensor3.append(sensor_positions_world(T_rec)[2].tolist())
             out.p_object.append(p_o.tolist())
-            out.yaw_hand_deg.append(_hand_yaw_deg(world.tool_pose("right"), approach))
-            out.yaw_object_deg.append(float(np.rad2deg(2.0 * math.atan2(q_o[3], q_o[0]))))
+            out.yaw_hand_deg.append(_hand_yaw_deg(T_rec, approach))
+            out.yaw_object_deg.append(_yaw_deg(q_o))
     T_tool = world.tool_pose("right")
     p_obj, q_obj = world.object_pose(place.body_name)
-    obj_yaw = float(np.rad2deg(2.0 * math.atan2(q_obj[3], q_obj[0])))
+    obj_yaw = _yaw_deg(q_obj)
     details: dict[str, Any] = {
         "detected": arbiter.first_detection_s is not None,
         "first_detection_s": None if arbiter.first_detection_s is None

@@ -199,6 +199,9 @@ class World:
         self._obj_body = {name: m.body(name).id for name in self.objects}
         self._obj_qpos = {name: m.jnt_qposadr[m.joint(f"{name}_joint").id] for name in self.objects}
         self._obj_dof = {name: m.jnt_dofadr[m.joint(f"{name}_joint").id] for name in self.objects}
+        # Equality id of each held object's grip (ObjectPlacement.held).
+        self._grip = {p.body_name: m.equality(p.holder_name).id
+                      for p in self.config.objects if p.held}
         self.reset()
 
     # --- structure -------------------------------------------------------------------------
@@ -260,15 +263,13 @@ class World:
     def release_object(self, body_name: str) -> None:
         """The person lets go of a held object (:attr:`ObjectPlacement.held`); no-op if free."""
         self._check_object(body_name)
-        place = next(p for p in self.config.objects if p.body_name == body_name)
-        if place.held:
-            self.data.eq_active[self.model.equality(place.holder_name).id] = 0
+        if body_name in self._grip:
+            self.data.eq_active[self._grip[body_name]] = 0
 
     def object_held(self, body_name: str) -> bool:
         """Whether a person still holds the object."""
         self._check_object(body_name)
-        place = next(p for p in self.config.objects if p.body_name == body_name)
-        return place.held and bool(self.data.eq_active[self.model.equality(place.holder_name).id])
+        return body_name in self._grip and bool(self.data.eq_active[self._grip[body_name]])
 
     def set_object_motion(self, body_name: str, motion: ObjectMotion | None) -> None:
         """Move an object kinematically along ``motion`` (None: let physics move it).
