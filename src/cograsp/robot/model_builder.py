@@ -90,15 +90,19 @@ IR_TO_HOLLOW = 0.045
 """Sensor to the hollow of the palm along the viewing axis [m]: thesis 3.4.3, "3 - 4.5cm". The
 sensors sit on a bracket behind the palm plane, so that at the pre-grasp reading r2 ~ d = 4.5 cm
 (eq. 2.25) the object's face is at the palm hollow; their rays ignore the robot's own geoms."""
-IR3_ALONG = 0.084
+IR3_ALONG = 0.081
 """Sensor 3 along the hand [m]: at the pre-grasp it lies on the object's far edge (Fig. 2.23),
-and the object must be "wrapped in the curve of the palm" (2.3.1): the far edge 2.7 cm past
+and the object must be "wrapped in the curve of the palm" (2.3.1): the far edge 2.4 cm past
 the finger bases (z = 0.057), under the proximal phalanges, so that the curling fingers take
-the far side while the opposed thumb (z = -0.02) takes the near one. Measured (autonomous
-side grasps of can, bottle, 6 cm box and Table 3.5 box at 4 yaws, 16 trials): far edge at
-z = 0.064 (the finger bases + 7 mm) 2/16, the fingers closing on air past the far edge and
-the object held by palm and thumb alone; 0.074: 6/16; 0.084: 9/16; 0.094: 4/16 (the fingers
-then push the object out of the palm as they curl)."""
+the far side while the opposed thumb takes the near one; a slim object that only sensor 2
+sees lies at sensor 2 (z = 0.036), where the closing thumb reaches along the palm.
+Measured, 16 autonomous side grasps of can, bottle, 6 cm box and Table 3.5 box at 4 yaws
+(Dec 2026, the old hand): far edge at z = 0.064 2/16 (the fingers closing on air), 0.074 6/16,
+0.084 9/16, 0.094 4/16 (the fingers push the object out of the palm as they curl). With the
+revised hand and the thumb stopped by the palm (Dec 2026; can and 6 cm box at 7 offsets,
+Table 3.5 box at 13 yaws, 5 hand-overs each of marker, cutter, tape, toy hand): 0.084 gave
+7, 7, 13, 0, 0, 4, 5; 0.081 7, 7, 13, 0, 4, 5, 5; 0.079 6, 7, 13, 2, 5, 3, 5; 0.074 lost Table
+3.5's box at 45 and 135 deg and the tape."""
 PALM_HOLLOW_Y = PALM_HALF[1] + 0.01  # the palm hollow, 1 cm in front of the palm surface
 IR2_POS = (0.0, PALM_HOLLOW_Y - IR_TO_HOLLOW, IR3_ALONG - IR_SPACING)
 
@@ -293,7 +297,8 @@ def _hand(x: _Xml, side: kin.Side, tendons: list[str], actuators: list[str]) -> 
             f'<joint name="{jn}" class="finger" axis="0 {_f(mirror)} 0" range="{_range(0, flex_hi)}"/>'
         )
         x.line(
-            f'<geom class="hand_col" type="capsule" size="{FINGER_RADIUS + 0.001}" '
+            f'<geom name="{h}_thumb{k + 1}" class="hand_col" type="capsule" '
+            f'size="{FINGER_RADIUS + 0.001}" '
             f'fromto="0 0 0 {_f(-mirror * (length - FINGER_RADIUS))} 0 0" mass="{PHALANX_MASS[k]}"/>'
         )
     for _ in range(3):
@@ -411,6 +416,15 @@ def build_meka_xml() -> str:
     for t in tendons:
         x.line(t)
     x.close("tendon")
+    # The robot's geoms do not collide with each other (contype 2, conaffinity 1), but the
+    # thumb must not curl through the palm: a real thumb stops on it and pins what lies
+    # between (a slim object at the palm hollow, thesis 3.4.4). Without these pairs the
+    # closing thumb swept through the palm past an 18 mm marker and the marker slipped.
+    x.open("<contact>")
+    for side in ("right", "left"):
+        # The distal segment only: the proximal one starts inside the palm's edge.
+        x.line(f'<pair geom1="{side}_hand_palm" geom2="{side}_hand_thumb2" condim="4"/>')
+    x.close("contact")
     x.open("<equality>")
     x.line(
         '<joint name="torso_slave_pitch" joint1="torso_j2" joint2="torso_j1" polycoef="0 1 0 0 0"/>'

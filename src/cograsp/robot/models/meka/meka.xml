@@ -79,9 +79,9 @@
                               <geom name="right_hand_palm" class="hand_col" type="box" size="0.042 0.015 0.0505" pos="0 0 0.0065"/>
                               <site name="right_hand_hollow" pos="0 0.025 0.0065" size="0.004"/>
                               <camera name="right_hand_camera" pos="-0.05 0.02 -0.03" xyaxes="1 0 0 0 -1 0" fovy="60.0"/>
-                              <site name="right_ir1" pos="-0.045 -0.02 0.039" xyaxes="1 0 0 0 0 -1" size="0.006 0.004" type="cylinder" rgba="0.1 0.1 0.1 1"/>
-                              <site name="right_ir2" pos="0 -0.02 0.039" xyaxes="1 0 0 0 0 -1" size="0.006 0.004" type="cylinder" rgba="0.1 0.1 0.1 1"/>
-                              <site name="right_ir3" pos="0 -0.02 0.084" xyaxes="1 0 0 0 0 -1" size="0.006 0.004" type="cylinder" rgba="0.1 0.1 0.1 1"/>
+                              <site name="right_ir1" pos="-0.045 -0.02 0.036" xyaxes="1 0 0 0 0 -1" size="0.006 0.004" type="cylinder" rgba="0.1 0.1 0.1 1"/>
+                              <site name="right_ir2" pos="0 -0.02 0.036" xyaxes="1 0 0 0 0 -1" size="0.006 0.004" type="cylinder" rgba="0.1 0.1 0.1 1"/>
+                              <site name="right_ir3" pos="0 -0.02 0.081" xyaxes="1 0 0 0 0 -1" size="0.006 0.004" type="cylinder" rgba="0.1 0.1 0.1 1"/>
                               <body name="right_hand_index_0" pos="-0.028 0 0.05686">
                                 <joint name="right_hand_index_base" class="finger" range="-0.122173 0.645772"/>
                                 <geom class="hand_col" type="capsule" size="0.009" fromto="0 0 0 0 0 0.035" mass="0.025"/>
@@ -123,10 +123,10 @@
                                 <geom class="hand_col" type="sphere" size="0.011" mass="0.02"/>
                                 <body name="right_hand_thumb_1" pos="0 0 0">
                                   <joint name="right_hand_thumb_flex1" class="finger" axis="0 1 0" range="0 1.41372"/>
-                                  <geom class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 -0.009 0 0" mass="0.025"/>
+                                  <geom name="right_hand_thumb1" class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 -0.009 0 0" mass="0.025"/>
                                   <body name="right_hand_thumb_2" pos="-0.018 0 0">
                                     <joint name="right_hand_thumb_flex2" class="finger" axis="0 1 0" range="0 1.41372"/>
-                                    <geom class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 -0.035 0 0" mass="0.015"/>
+                                    <geom name="right_hand_thumb2" class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 -0.035 0 0" mass="0.015"/>
                                   </body>
                                 </body>
                               </body>
@@ -213,10 +213,10 @@
                                 <geom class="hand_col" type="sphere" size="0.011" mass="0.02"/>
                                 <body name="left_hand_thumb_1" pos="0 0 0">
                                   <joint name="left_hand_thumb_flex1" class="finger" axis="0 -1 0" range="0 1.41372"/>
-                                  <geom class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 0.009 0 0" mass="0.025"/>
+                                  <geom name="left_hand_thumb1" class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 0.009 0 0" mass="0.025"/>
                                   <body name="left_hand_thumb_2" pos="0.018 0 0">
                                     <joint name="left_hand_thumb_flex2" class="finger" axis="0 -1 0" range="0 1.41372"/>
-                                    <geom class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 0.035 0 0" mass="0.015"/>
+                                    <geom name="left_hand_thumb2" class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 0.035 0 0" mass="0.015"/>
                                   </body>
                                 </body>
                               </body>
@@ -244,6 +244,10 @@
     <fixed name="left_hand_j4"><joint joint="left_hand_ring_base" coef="1.71429"/><joint joint="left_hand_ring_middle" coef="1.71429"/><joint joint="left_hand_ring_tip" coef="1.71429"/></fixed>
     <fixed name="left_hand_j1"><joint joint="left_hand_thumb_flex1" coef="1.71429"/><joint joint="left_hand_thumb_flex2" coef="1.71429"/></fixed>
   </tendon>
+  <contact>
+    <pair geom1="right_hand_palm" geom2="right_hand_thumb2" condim="4"/>
+    <pair geom1="left_hand_palm" geom2="left_hand_thumb2" condim="4"/>
+  </contact>
   <equality>
     <joint name="torso_slave_pitch" joint1="torso_j2" joint2="torso_j1" polycoef="0 1 0 0 0"/>
   </equality>
