@@ -158,6 +158,18 @@ def test_a_frame_at_once_equals_one_cluster_at_a_time(database: ModelDatabase) -
     assert names == ["cracker_box", "can", None, "tape", "square_box", None]
 
 
+def test_fine_icp_stops_each_hypothesis_once_converged(database: ModelDatabase) -> None:
+    """The Gauss-Newton phase stops on convergence, not on its cap: a cap of 50 steps instead
+    of the default moves a long box's pose by under a millimetre and half a degree."""
+    rng = np.random.default_rng(8)  # 3 fixed steps leave this one 2 deg off
+    cluster = visible_cluster(CRACKER, 0.05, 0.1, -0.4, rng)
+    capped = recognise(cluster, database, CAMERA)
+    free = recognise(cluster, database, CAMERA, RecognitionConfig(fine_iterations=50))
+    assert capped is not None and free is not None and capped.name == free.name == "cracker_box"
+    assert np.linalg.norm(capped.p_table_object - free.p_table_object) < 1e-3
+    assert abs(capped.yaw - free.yaw) < math.radians(0.5)
+
+
 def test_closest_samples_are_exact(database: ModelDatabase) -> None:
     """The ICP's closest model samples (grid guess, certified neighbours, k-d tree for the
     rest) are the exact ones: the same distances as a k-d tree of each model, near the surface
@@ -223,11 +235,13 @@ def test_unknown_part_kind_and_name_raise(database: ModelDatabase) -> None:
 
 
 def test_database_from_the_catalog() -> None:
-    """Every catalog entry becomes a model."""
+    """The catalog's known objects become models, its unknown ones (the IR experiments') not."""
     from cograsp.grasping import catalog
 
     database = ModelDatabase.from_catalog()
-    assert set(database.names) == {spec.name for spec in catalog.CATALOG.values()}
+    assert set(database.names) == {s.name for s in catalog.CATALOG.values() if s.known}
+    assert {"can", "plastic_bottle", "tape"} <= set(database.names)
+    assert "box_wide" not in database.names
 
 
 def test_catalog_database_is_built_once_per_catalog(monkeypatch) -> None:
@@ -237,7 +251,7 @@ def test_catalog_database_is_built_once_per_catalog(monkeypatch) -> None:
 
     a = ModelDatabase.from_catalog()
     assert ModelDatabase.from_catalog() is a
-    smaller = {k: v for k, v in cat.CATALOG.items() if k != "marker"}
+    smaller = {k: v for k, v in cat.CATALOG.items() if k != "tape"}
     monkeypatch.setattr(cat, "CATALOG", smaller)
     b = ModelDatabase.from_catalog()
-    assert b is not a and "marker" not in b.names and "marker" in a.names
+    assert b is not a and "tape" not in b.names and "tape" in a.names

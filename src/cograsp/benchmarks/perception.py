@@ -1,13 +1,14 @@
 """Tabletop perception speed: one table-Kinect frame to recognised objects (thesis 2.2.1).
 
-``perception_frame_ms``: a rendered 640x480 frame of the table with four catalog objects and
-the robot's hand beside one of them -> self-filter -> RANSAC table (eq. 2.14-2.15) -> points
-above the table -> Euclidean clusters -> 2D ICP recognition (eq. 2.16-2.17), median wall time
-over repeats of the same frame, one core, rendering excluded (the Kinect delivers the frame).
+``perception_frame_ms``: a rendered 640x480 frame of the table with four catalog objects (three
+known, one unknown) and the robot's hand beside one of them -> self-filter -> RANSAC table
+(eq. 2.14-2.15) -> points above the table -> Euclidean clusters -> 2D ICP recognition
+(eq. 2.16-2.17), median wall time over repeats of the same frame, one core, rendering excluded
+(the Kinect delivers the frame).
 Target: <= 33 ms, the Kinect's frame period. The peer, when ``open3d`` imports (it is not a
 dependency: ``pip install open3d``), is Open3D's pipeline on the same frame: segment_plane,
 cluster_dbscan on the points above the plane, registration_icp of each cluster against the
-catalog models.
+database's models (the catalog's known objects, as ours).
 """
 
 from __future__ import annotations
@@ -25,8 +26,10 @@ OBJECTS = (
     ("plastic_bottle", 0.38, 0.15),
     ("box", 0.30, -0.02),
 )
-"""The benchmark's table: four known objects [m, world] (our choice), all beyond the Kinect's
-0.8 m minimum range (the table's far half, x > ~0.55 m, is nearer than that to the camera)."""
+"""The benchmark's table: four catalog objects [m, world] (our choice), all beyond the Kinect's
+0.8 m minimum range (the table's far half, x > ~0.55 m, is nearer than that to the camera). The
+box (thesis Table 3.5, an IR experiment's object) is not a known object: its cluster must be
+dropped as unknown."""
 
 
 def _frame(seed: int = 0) -> tuple[Any, Any, Any]:
@@ -98,6 +101,7 @@ def _open3d_peer(points: np.ndarray, T_base_camera: np.ndarray, repeats: int) ->
     "clusters -> recognised objects (median, one core)",
 )
 def perception_frame_ms(quick: bool) -> dict[str, Any]:
+    from cograsp.grasping.catalog import get_object
     from cograsp.scenarios.gesture import session_calibration
     from cograsp.sim.perception import SimTablePerception
 
@@ -140,7 +144,9 @@ def perception_frame_ms(quick: bool) -> dict[str, Any]:
         "self_filtered_points": last.n_removed,
         "stages": stages,
         "recognised": [o.name for o in r.objects],
-        "expected": [n for n, _, _ in OBJECTS],
+        "expected": [n for n, _, _ in OBJECTS if get_object(n).known],
+        "unknown_clusters": len(r.unknown),
+        "expected_unknown": [n for n, _, _ in OBJECTS if not get_object(n).known],
         "position_error_m": errors,
         "calibrated": True,
         "peer": peer,

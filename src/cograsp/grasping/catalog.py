@@ -142,6 +142,7 @@ CATALOG: dict[str, ObjectSpec] = {
             height=0.06,
             rgba=(0.9, 0.7, 0.2, 1),
             grasp_class="top",
+            known=False,
             source="6 cm cube (thesis 3.4.3, Fig. 3.15): pine, 500 kg/m^3 x 216 cm^3 = 0.11 kg",
         ),
         ObjectSpec(
@@ -151,6 +152,7 @@ CATALOG: dict[str, ObjectSpec] = {
             height=0.12,
             rgba=(0.9, 0.6, 0.2, 1),
             grasp_class="side",
+            known=False,
             source="Box with a 6 x 6 cm face toward the IR sensors (thesis 3.4.3, Fig. 3.15(a): "
             "'the width of the object (cube) surface facing to the IR sensors is 6cm'), 12 cm "
             "tall so the hand can wrap it from the side (assumed); pine, 500 kg/m^3 x 432 cm^3",
@@ -162,6 +164,7 @@ CATALOG: dict[str, ObjectSpec] = {
             height=0.137,
             rgba=(0.3, 0.6, 0.3, 1),
             grasp_class="side",
+            known=False,
             source="Box whose face toward the IR sensors is 137 x 57 mm (thesis 3.4.4, Table 3.5, "
             "Fig. 3.17): 57 mm wide, 137 mm tall, standing on end; its depth is not given and "
             "is taken as 57 mm (a square column), because the thesis grasps it at 90 deg as at "
@@ -175,6 +178,7 @@ CATALOG: dict[str, ObjectSpec] = {
             height=0.12,
             rgba=(0.3, 0.5, 0.6, 1),
             grasp_class="side",
+            known=False,
             source="Box with a 137 mm wide, 120 mm tall face (footprint 137 x 57 mm): the "
             "orientation test of thesis 3.4.5, Fig. 3.18, whose object's size the thesis does "
             "not give; at +-45 deg this face still spans all three IR sensors (4.5 cm apart), "
@@ -188,6 +192,7 @@ CATALOG: dict[str, ObjectSpec] = {
             height=0.14,
             rgba=(0.1, 0.2, 0.8, 1),
             grasp_class="side",
+            known=False,
             source="Whiteboard marker standing on its cap: 18 mm x 140 mm, ~18 g (thesis 3.4.4)",
             tags=("slim",),
         ),
@@ -202,6 +207,7 @@ CATALOG: dict[str, ObjectSpec] = {
             height=0.175,
             rgba=(0.95, 0.55, 0.05, 1),
             grasp_class="side",
+            known=False,
             source="Utility (box) cutter, 18 mm blade: ~150 x 30 x 18 mm, ~70 g; stood upright "
             "(thesis 3.4.4, irregular objects)",
             tags=("irregular",),
@@ -220,6 +226,7 @@ CATALOG: dict[str, ObjectSpec] = {
             height=0.13,
             rgba=(0.95, 0.8, 0.65, 1),
             grasp_class="side",
+            known=False,
             source="Child's toy hand (foam/plastic), ~130 x 90 x 30 mm, ~60 g; thesis 3.4.4",
             tags=("irregular",),
         ),
@@ -230,6 +237,7 @@ CATALOG: dict[str, ObjectSpec] = {
             height=0.12,
             rgba=(0.8, 0.9, 1.0, 0.3),
             grasp_class="side",
+            known=False,
             source="Drinking glass, 70 mm x 120 mm, ~220 g; transparent: not seen by the Sharp "
             "IR sensors (thesis 3.4.4)",
             ir_visible=False,

@@ -178,16 +178,18 @@ def fit_plane_ransac(
         raise ObjectNotFound("no table: no plane hypothesis is supported by 3 or more points")
 
     normal, offset = best_n, best_d
+    # the full-cloud passes run on a (3, N) copy: a plane's distances are then a product with
+    # three long rows, several times faster than with N rows of three
+    xyz = np.ascontiguousarray(points.T)
     for _ in range(2):  # verify on all points, refine by least squares, re-verify
-        inliers = np.abs(points @ normal + offset) < config.threshold_m
-        chosen = np.flatnonzero(inliers)
+        chosen = np.flatnonzero(np.abs(normal @ xyz + offset) < config.threshold_m)
         if len(chosen) < PLANE_SAMPLE_SIZE:
             raise ObjectNotFound("no table: the best plane has fewer than 3 inliers")
         step = max(1, len(chosen) // config.refine_points)
         normal, offset = _least_squares_plane(points[chosen[::step]])
     if normal @ viewpoint + offset < 0:
         normal, offset = -normal, -offset
-    inliers = np.abs(points @ normal + offset) < config.threshold_m
+    inliers = np.abs(normal @ xyz + offset) < config.threshold_m
     return PlaneFit(normal=normal, offset=offset, inliers=inliers, hypotheses=drawn)
 
 

@@ -22,7 +22,8 @@ cluster's centroid. All (cluster, model, start) hypotheses of a frame iterate to
 (:func:`recognise_all`): the coarse point-to-point phase with closest points from a
 precomputed nearest-sample voxel grid, then, for each (cluster, model) pair's best start,
 Gauss-Newton on the distance to the surface (point to plane over a face, point to line along
-an edge, point to point beyond) with exact closest points, and the exact eq. 2.17 error.
+an edge, point to point beyond) with exact closest points, each hypothesis until it stops
+moving, and the exact eq. 2.17 error.
 Exact closest points come mostly from the grid as well: its guess's nearest neighbours hold
 the exact closest sample whenever a distance bound says so (:meth:`_PackedModels.closest`),
 and only the few other points (far off the surface) go to a k-d tree. On the table plane,
@@ -78,8 +79,8 @@ EXTENT_TRIM = 0.01
 SYMMETRY_ORDERS = (12, 8, 6, 5, 4, 3, 2)  # n-fold yaw symmetries looked for (a 12-box ring: 12)
 EXTENT_DIRECTIONS = 16  # footprint widths are measured every 180/16 deg
 COVERAGE_SAMPLES = 1000  # model samples tested for coverage (about half face the camera)
-# Cluster points (a strided subsample of at least this many) coverage looks for near them:
-# still ~3.5 mm apart on a Kinect cluster, well inside the 1 cm coverage tolerance.
+# Cluster points (an even subsample of at most this many, :func:`_evenly`) coverage looks for
+# near them: still ~3.5 mm apart on a Kinect cluster, well inside the 1 cm coverage tolerance.
 COVERAGE_CLUSTER_POINTS = 1000
 # Nearest samples kept per model sample (itself included) as the closest-point candidates of
 # a grid guess: on a face's square lattice all within 2.2 spacings (9 mm), enough to certify
@@ -461,7 +462,9 @@ class _PackedModels:
     as neighbours: half the memory of intp, and the lookups are cache-bound).
     grid_offset, point_offset: (n,). grid_origin: (n, 3) [m]. grid_top, grid_strides: (n, 3)
     last cell index and raveling stride per axis. spacing, height: (n,) [m]. extent: (n, 2)
-    [m]. tree: a k-d tree of all samples, model j's shifted by j MODEL_SEPARATION_M along x.
+    [m]. radius: (n,) [m] largest distance from the z axis. yaw_period: (n,) [rad], 0 for a
+    rotationally symmetric model. tree: a k-d tree of all samples, model j's shifted by j
+    MODEL_SEPARATION_M along x.
     coverage_samples: per model, the global indices of a fixed subsample of about
     COVERAGE_SAMPLES samples (every k-th) on which coverage is measured.
     """
@@ -486,6 +489,8 @@ class _PackedModels:
     spacing: FloatArray
     height: FloatArray
     extent: FloatArray
+    radius: FloatArray
+    yaw_period: FloatArray
     tree: cKDTree
     coverage_samples: tuple[NDArray[np.intp], ...]
 
@@ -532,6 +537,8 @@ class _PackedModels:
             spacing=np.array([m.spacing_m for m in models]),
             height=np.array([m.height for m in models]),
             extent=np.array([m.extent for m in models]).reshape(-1, 2),
+            radius=np.array([m.radius for m in models]),
+            yaw_period=np.array([m.yaw_period for m in models]),
             tree=cKDTree(
                 p + np.repeat(np.arange(len(models)), sizes)[:, None] * [MODEL_SEPARATION_M, 0, 0]
             ),
@@ -631,23 +638,27 @@ class ModelDatabase:
 
     @classmethod
     def from_catalog(cls, spacing_m: float = DEFAULT_SPACING_M) -> ModelDatabase:
-        """Models of every object in ``cograsp.grasping.catalog.CATALOG``.
+        """Models of the known objects of ``cograsp.grasping.catalog.CATALOG``.
 
-        Built once per process for each spacing and catalog content (~1.3 s: every trial's
-        table perception asked for it anew); the specs are frozen, so a changed catalog is a
-        new key and never gets a stale database. The database is read-only.
+        Known objects are the thesis' (2.2.1: a cluster that matches a model of the database
+        gets its ID; 3.3: can, bottle, tape, ...), marked ``ObjectSpec.known``; the objects of
+        the IR experiments (3.4) are unknown objects, and a cluster of one is dropped. Built
+        once per process for each spacing and catalog content (~1 s: every trial's table
+        perception asked for it anew); the specs are frozen, so a changed catalog is a new key
+        and never gets a stale database. The database is read-only.
         """
         try:
             from cograsp.grasping.catalog import CATALOG
         except ImportError as exc:  # the catalog is another module's; say what is missing
             raise CograspError(f"no object catalog: cograsp.grasping.catalog ({exc})") from exc
+        known = [spec for spec in CATALOG.values() if spec.known]
         key = (float(spacing_m), tuple(CATALOG.items()))
         try:
             cached = _CATALOG_DATABASES.get(key)
         except TypeError:  # an unhashable spec: build without caching
-            return cls.from_specs(CATALOG, spacing_m)
+            return cls.from_specs(known, spacing_m)
         if cached is None:
-            cached = _CATALOG_DATABASES[key] = cls.from_specs(CATALOG, spacing_m)
+            cached = _CATALOG_DATABASES[key] = cls.from_specs(known, spacing_m)
         return cached
 
     @property
@@ -682,9 +693,11 @@ class RecognitionConfig:
     min_height_m: points below this height were cut with the table; so are model points.
     yaw_step_deg: spacing of the ICP starting yaws within a model's symmetry period.
     coarse_iterations / fine_iterations: point-to-point iterations (grid) for all starts /
-        Gauss-Newton distance iterations for the best start of each model.
-    max_points / coarse_points: cluster points used by the fine / coarse ICP phases (strided
-        subsamples).
+        at most this many Gauss-Newton distance iterations for the best start of each model.
+    converged_m: a Gauss-Newton hypothesis stops once a step moves its points by less than
+        this [m] (a long box's yaw takes several steps to settle, a can's pose two or three).
+    max_points / coarse_points: cluster points used by the fine / coarse ICP phases (even
+        subsamples of at most this many).
     trim_coarse_m / trim_fine_m: correspondences farther than this are ignored in the fit.
     max_incidence_deg: model surface seen more obliquely than this counts as not visible
         (the depth camera drops such returns).
@@ -693,12 +706,15 @@ class RecognitionConfig:
     max_error_m: float = 0.007
     min_coverage: float = 0.6
     coverage_tol_m: float = 0.01
-    height_tol_m: float = 0.02
+    # cluster tops (a noisy maximum) lie 1-8 mm above the model's on the test frames: 15 mm
+    # keeps a margin and still tells the 137 mm box from the 122 mm can before any ICP
+    height_tol_m: float = 0.015
     extent_tol_m: float = 0.025
     min_height_m: float = 0.015
     yaw_step_deg: float = 45.0
     coarse_iterations: int = 8
-    fine_iterations: int = 3
+    fine_iterations: int = 8
+    converged_m: float = 0.0003
     max_points: int = 250
     coarse_points: int = 80
     trim_coarse_m: float = 0.05
@@ -712,8 +728,10 @@ class RecognitionConfig:
             raise ConfigError(f"min_coverage must be in [0, 1], got {self.min_coverage}")
         if self.yaw_step_deg <= 0 or self.max_points < 3:
             raise ConfigError("yaw_step_deg must be > 0 and max_points >= 3")
-        if self.coarse_iterations < 1 or self.fine_iterations < 0:
-            raise ConfigError("coarse_iterations >= 1 and fine_iterations >= 0 required")
+        if self.coarse_iterations < 1 or self.fine_iterations < 0 or self.converged_m < 0:
+            raise ConfigError(
+                "coarse_iterations >= 1, fine_iterations >= 0 and converged_m >= 0 required"
+            )
 
 
 @dataclass(frozen=True)
@@ -981,6 +999,15 @@ class _Proximity:
         return near
 
 
+def _evenly(points: FloatArray, n: int) -> FloatArray:
+    """At most ``n`` rows of ``points`` (N, 3), evenly spaced in their order: a cluster's points
+    come in image order, so these spread over what the camera sees of the object. Exactly n
+    rows (not a stride's n to 2n) keep every hypothesis of a batch the same length."""
+    if len(points) <= n:
+        return points
+    return points[(np.arange(n) * len(points)) // n]
+
+
 def _padded(arrays: Sequence[FloatArray]) -> tuple[ComplexArray, FloatArray, FloatArray]:
     """(N_i, 3) point arrays stacked into (len, max N_i) arrays, each padded with its first
     point: planar positions (complex), heights, and weights (1 for real points, 0 padding)."""
@@ -1015,8 +1042,9 @@ def recognise_all(
     2. coarse: ``coarse_iterations`` point-to-point iterations from every start, on
        ``coarse_points`` cluster points, grid closest points; per (cluster, model) the best
        start goes on, unless its error is beyond COARSE_REJECT_FACTOR times the acceptance;
-    3. fine: ``fine_iterations`` Gauss-Newton steps on ``max_points`` cluster points, exact
-       closest points;
+    3. fine: Gauss-Newton steps on ``max_points`` cluster points, exact closest points, each
+       hypothesis until its step moves it less than ``converged_m`` (at most
+       ``fine_iterations``);
     4. accept: the eq. 2.17 error (exact closest points) must be below ``max_error_m``; of
        those, the lowest-error model whose coverage passes wins.
     """
@@ -1033,9 +1061,9 @@ def recognise_all(
     pair_cluster, pair_model, hyp_pair, hyp_yaw, hyp_o = [], [], [], [], []
     for i, cluster in enumerate(clusters):
         pts = cluster.points
-        c = pts[:: max(1, len(pts) // config.max_points)]
+        c = _evenly(pts, config.max_points)
         fine_pts.append(c)
-        coarse_pts.append(c[:: max(1, len(c) // config.coarse_points)])
+        coarse_pts.append(_evenly(c, config.coarse_points))
         extent = footprint_extent(pts[:, :2], trim=EXTENT_TRIM)
         plausible = (np.abs(cluster.height - packed.height) <= config.height_tol_m) & np.all(
             np.abs(extent - packed.extent) <= config.extent_tol_m, axis=1
@@ -1080,13 +1108,27 @@ def recognise_all(
     qz, w0, lk = c_z[pair_c[pairs]], c_w[pair_c[pairs]], packed.lookup(pair_m[pairs])
     qxy = _object_points(c_xy[pair_c[pairs]], yaw, o)
     theta, shift = np.zeros(len(yaw)), np.zeros(len(yaw), dtype=np.complex128)
-    idx = None  # each step's closest samples are the next one's guesses
+    idx = packed.grid_guess(qxy, qz, lk)  # each step's closest samples are the next's guesses
+    # a hypothesis stops once a step moves none of its points by more than converged_m: its
+    # translation plus the rotation's sweep at the model's radius (none for a model whose yaw
+    # is free, which a rotation does not move off its surface)
+    sweep = np.where(packed.yaw_period[pair_m[pairs]] > 0.0, packed.radius[pair_m[pairs]], 0.0)
+    active = np.arange(len(pairs))
     for _ in range(config.fine_iterations):
-        dtheta, rot, t, idx = _distance_gauss_newton_step(
-            packed, lk, qxy, qz, w0, config.trim_fine_m, idx
+        dtheta, rot, t, idx[active] = _distance_gauss_newton_step(
+            packed,
+            packed.lookup(pair_m[pairs[active]]),
+            qxy[active],
+            qz[active],
+            w0[active],
+            config.trim_fine_m,
+            idx[active],
         )
-        qxy = rot[:, None] * qxy + t[:, None]
-        theta, shift = theta + dtheta, rot * shift + t
+        qxy[active] = rot[:, None] * qxy[active] + t[:, None]
+        theta[active], shift[active] = theta[active] + dtheta, rot * shift[active] + t
+        active = active[np.abs(t) + np.abs(dtheta) * sweep[active] > config.converged_m]
+        if len(active) == 0:
+            break
     yaw, o = _pose_after(yaw, o, theta, shift)
 
     # 4. eq. 2.17 error, then coverage of the best candidates, per cluster. Points farther than
@@ -1106,10 +1148,7 @@ def recognise_all(
     if not ranked:
         return tuple(results)
     # coverage: every cluster's next candidate at once, against all clusters' points together
-    subsamples = [
-        clusters[i].points[:: max(1, len(clusters[i].points) // COVERAGE_CLUSTER_POINTS)]
-        for i in ranked
-    ]
+    subsamples = [_evenly(clusters[i].points, COVERAGE_CLUSTER_POINTS) for i in ranked]
     near = _Proximity(
         np.concatenate(subsamples),
         np.repeat(list(ranked), [len(p) for p in subsamples]),
