@@ -177,6 +177,7 @@ class _ArmGeometry(NamedTuple):
     dh_d: FloatArray  # (8,) d [m]
     offsets_col: FloatArray  # (7, 1, 1) theta offsets, shaped for _candidates
     signs: FloatArray  # (7,) kinematics.ARM_JOINT_SIGN: DH angle = offset + sign * q
+    signs_list: tuple[float, ...]  # the same, as floats
     mirrored: bool  # any sign is -1 (the left arm)
     # Coefficients of the elbow equation (module docstring, step 1), hoisted for the scalar
     # paths: alpha = e3_alpha cos th2 - e3_alpha0, beta = e3_beta, and its right-hand side
@@ -185,6 +186,10 @@ class _ArmGeometry(NamedTuple):
     e3_alpha0: float  # 2 d4 a3 [m^2]
     e3_beta: float  # 2 d2 d4 [m^2]
     e3_gamma: float  # 2 a2 a3 [m^2]
+    # The scalar paths' constants in one flat tuple, unpacked by one statement per call
+    # (cheaper than the attribute look-ups): a2, d2, a3, d4, the 7 theta offsets, e3_alpha,
+    # e3_alpha0, e3_beta, e3_gamma.
+    chain: tuple[float, ...]
 
 
 _EXPECTED_ALPHA_DEG = (90.0, 90.0, 90.0, 90.0, -90.0, 90.0, 90.0, 90.0)
@@ -227,12 +232,18 @@ def _geometry(side: Side) -> _ArmGeometry:
         dh_d=np.array([r.d for r in rows]),
         offsets_col=np.array([r.theta_offset for r in rows[:7]]).reshape(7, 1, 1),
         signs=np.asarray(kinematics.ARM_JOINT_SIGN[side], dtype=float).copy(),
+        signs_list=tuple(np.asarray(kinematics.ARM_JOINT_SIGN[side], dtype=float).tolist()),
         mirrored=bool(np.any(np.asarray(kinematics.ARM_JOINT_SIGN[side]) < 0)),
         # the same products, in the same order, as the numpy sweep's (_candidates)
         e3_alpha=-2.0 * d4 * a2,
         e3_alpha0=2.0 * d4 * a3,
         e3_beta=2.0 * d2 * d4,
         e3_gamma=2.0 * a2 * a3,
+        chain=(
+            float(a2), float(d2), float(a3), float(d4),
+            *(float(r.theta_offset) for r in rows[:7]),
+            -2.0 * d4 * a2, 2.0 * d4 * a3, 2.0 * d2 * d4, 2.0 * a2 * a3,
+        ),
     )
 
 
@@ -524,9 +535,7 @@ def _pose_rows(T: ArrayLike) -> tuple[FloatArray, list[list[float]]]:
     if T.shape != (4, 4):
         raise ConfigError(f"target pose must be a (4, 4) homogeneous transform, got {T.shape}")
     rows = T.tolist()  # plain floats: cheaper than numpy calls at this size
-    if not math.isfinite(sum(map(sum, rows))):
-        raise IKInfeasible("target pose is not finite (NaN or inf entries); nothing to reach")
-    (x0, y0, z0, _), (x1, y1, z1, _), (x2, y2, z2, _) = rows[:3]
+    (x0, y0, z0, px), (x1, y1, z1, py), (x2, y2, z2, pz) = rows[:3]
     checks = (
         x0 * x0 + x1 * x1 + x2 * x2 - 1.0,
         y0 * y0 + y1 * y1 + y2 * y2 - 1.0,
@@ -536,7 +545,11 @@ def _pose_rows(T: ArrayLike) -> tuple[FloatArray, list[list[float]]]:
         y0 * z0 + y1 * z1 + y2 * z2,
     )
     handed = (x1 * y2 - x2 * y1) * z0 + (x2 * y0 - x0 * y2) * z1 + (x0 * y1 - x1 * y0) * z2
-    if handed < 0 or max(map(abs, checks)) > 1e-6:
+    # Written to fail on NaN (every comparison with NaN is False), so that a pose passing it
+    # has a finite rotation block; then only the position is left to check.
+    if not (handed >= 0.0 and max(map(abs, checks)) <= 1e-6 and math.isfinite(px + py + pz)):
+        if not math.isfinite(sum(map(sum, rows))):
+            raise IKInfeasible("target pose is not finite (NaN or inf entries); nothing to reach")
         raise ConfigError("target pose's rotation block is not a rotation matrix")
     return T, rows
 
@@ -647,15 +660,13 @@ def _branch_angles(
     angles [rad] (DH angle minus offset, not wrapped into the limits), or None if the branch
     does not exist at q2 (an arccos argument beyond +-1).
     """
-    _, _, a2, d2, a3, d4 = geo[:6]
-    off0, off1, off2, off3, off4, off5, off6 = geo.offsets
-    _, _, _, tz, ra, r1v, rb, k3, phi = tgt
+    a2, d2, a3, d4, off0, off1, off2, off3, off4, off5, off6, e3a, e3a0, beta, e3g = geo.chain
+    _, _, _, tz, (ra0, ra1, ra2), (r0, r1, r2), (rb0, rb1, rb2), k3, phi = tgt
     sign3, sign1, flip = branch
     th2 = q2 + off2
     c2, s2 = math.cos(th2), math.sin(th2)
-    alpha = geo.e3_alpha * c2 - geo.e3_alpha0
-    beta = geo.e3_beta
-    x3 = (k3 - geo.e3_gamma * c2) / math.hypot(alpha, beta)
+    alpha = e3a * c2 - e3a0
+    x3 = (k3 - e3g * c2) / math.hypot(alpha, beta)
     if not -1.0 <= x3 <= 1.0:
         return None
     th3 = math.atan2(alpha, beta) + sign3 * math.acos(x3)
@@ -669,7 +680,6 @@ def _branch_angles(
     c1, s1 = math.cos(th1), math.sin(th1)
     th0 = phi - math.atan2(-pz, c1 * px - s1 * py)
     c0, s0 = math.cos(th0), math.sin(th0)
-    r0, r1, r2 = r1v
     h = c0 * r0 + s0 * r2
     y0, y1, y2 = c1 * h - s1 * r1, -(s1 * h + c1 * r1), s0 * r0 - c0 * r2
     z = c2 * y0 + s2 * y2
@@ -677,8 +687,6 @@ def _branch_angles(
     e0, e2 = -c2 * s3, -s2 * s3
     f, m1 = c1 * e0 + s1 * c3, c1 * c3 - s1 * e0
     m0, m2 = c0 * f + s0 * e2, s0 * f - c0 * e2
-    ra0, ra1, ra2 = ra
-    rb0, rb1, rb2 = rb
     th5 = math.acos(1.0 if u1 > 1.0 else (u1 if u1 > -1.0 else -1.0))  # clipped into [-1, 1]
     th4 = math.atan2(-u2, u0)
     th6 = math.atan2(rb0 * m0 + rb1 * m1 + rb2 * m2, ra0 * m0 + ra1 * m1 + ra2 * m2)
@@ -1579,7 +1587,7 @@ _PROFILES_MAX = 64
 def _profile(side: Side, geo: _ArmGeometry, limits: JointLimits, free_samples: int) -> _Profile:
     """The :class:`_Profile` of the user-space limits (7,) [rad] for one side and coarse grid
     size, from the cache when the same values were seen before."""
-    key = (side, free_samples, *limits.lower.tolist(), *limits.upper.tolist())
+    key = (side, free_samples, limits.lower.tobytes(), limits.upper.tobytes())
     prof = _PROFILES.get(key)
     if prof is None:
         dh = _dh_limits(limits, geo)
@@ -1823,7 +1831,7 @@ def solve_arm(
                 q *= geo.signs
             return IKSolution(
                 q, fast.position_error, fast.orientation_error, math.sqrt(fast.cost),
-                float(q[2]), fast.n_candidates,
+                fast.q[2] * geo.signs_list[2], fast.n_candidates,
             )
 
     limits = _dh_limits(limits, geo)  # the sweep, in DH angle space too
