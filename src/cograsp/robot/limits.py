@@ -13,6 +13,7 @@ Table 3.1 and clipped to the profile, so that no input can push a joint past its
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -110,11 +111,23 @@ class JointLimits:
 
 
 def arm_limits(profile: str = DEFAULT_PROFILE) -> JointLimits:
-    """The arm's limits [rad] of a named profile (same for both arms)."""
+    """The arm's limits [rad] of a named profile (same for both arms).
+
+    Built once per profile and shared (read-only arrays): building them took ~20 us, which
+    every ``solve_arm`` call without explicit limits paid.
+    """
     if profile not in ARM_LIMITS_DEG:
         raise UnknownName("joint-limit profile", profile, list(ARM_LIMITS_DEG))
+    return _arm_limits(profile)
+
+
+@functools.cache
+def _arm_limits(profile: str) -> JointLimits:
     lim = np.deg2rad(np.array(ARM_LIMITS_DEG[profile]))
-    return JointLimits(lim[:, 0].copy(), lim[:, 1].copy())
+    lower, upper = lim[:, 0].copy(), lim[:, 1].copy()
+    lower.flags.writeable = False
+    upper.flags.writeable = False
+    return JointLimits(lower, upper)
 
 
 def torso_limits() -> JointLimits:
