@@ -20,12 +20,14 @@ check lifts and judges); 'default': full teleoperation of the can and the tape f
 (:func:`cograsp.scenarios.teleop.run_teleop`). Only ``depth_bias_sigma_m`` is fitted (the
 skill parameters keep the ordering set by hand at first): 10 trials at each sigma of 0, 10,
 20, 30, 45 mm, a logistic curve of success against sigma by maximum likelihood, met at the
-thesis' rate. Fitted on 16 Dec 2026 with the revised hand (824 s): subjects 1-5 at 0 / 10 /
-20 / 30 / 45 mm: 10, 9, 4, 3, 4; 10, 10, 6, 6, 2; 8, 10, 6, 6, 7; 10, 10, 8, 6, 3; 10, 7, 8,
-6, 4 of 10; 'default' can 10, 5, 7, 1, 3 and tape 4, 7, 4, 2, 3 of 10. Subject 3's target
-(2 of 10) lies below every simulated rate, so its sigma is the grid's top, 45 mm: the
-simulated subject 3 stays more successful than the thesis' (the contact cue and the
-grasp's tolerance keep about half of the trials). A noise-free operator succeeds every
+thesis' rate. Refitted on 16 Dec 2026 after the thumb was made to stop on the palm and the
+sensor triangle moved 3 mm (1557 s on a loaded machine): subjects 1-5 at 0 / 10 / 20 / 30 /
+45 mm: 10, 9, 6, 7, 6; 10, 9, 5, 6, 5; 9, 9, 8, 6, 5; 10, 10, 8, 8, 3; 10, 10, 8, 5, 4 of 10;
+'default' can 10, 5, 7, 2, 3 and tape 4, 7, 4, 2, 2 of 10. The targets of subjects 2 and 3
+(3 and 2 of 10) lie below every simulated rate, and subject 4's is met only at the top, so
+their sigma is the grid's top, 45 mm: the simulated subjects 2 and 3 stay more successful
+than the thesis' (the contact cue and the grasp's tolerance keep about half of the trials).
+A noise-free operator succeeds every
 time at sigma 0, so the failures come from the person model. ``cograsp reproduce
 calibrate-subjects`` measures the result on the evaluation seeds.
 
@@ -186,22 +188,22 @@ SUBJECTS: dict[str, Subject] = {
         # the module docstring). The bottle entry does not enter: from above the hand model
         # knocks the bottle over before closing (see cograsp.scenarios.teleop), whatever the
         # operator does.
-        Subject("default", depth_bias_sigma_m=0.004),
+        Subject("default", depth_bias_sigma_m=0.0051),
         # Table 3.4 r = inf: 7/10, male: the most skilled.
         Subject("subject1", correction_gain=0.85, closing_threshold_m=0.015,
-                depth_bias_sigma_m=0.017, motor_noise_k=0.06),
+                depth_bias_sigma_m=0.030, motor_noise_k=0.06),
         # 3/10, male.
         Subject("subject2", correction_gain=0.7, closing_threshold_m=0.022,
-                depth_bias_sigma_m=0.039),
+                depth_bias_sigma_m=0.045),
         # 2/10, female.
         Subject("subject3", stature_m=STATURE_FEMALE_M, correction_gain=0.65,
                 closing_threshold_m=0.025, depth_bias_sigma_m=0.045, reaction_time_s=0.28),
         # 3/10, female.
         Subject("subject4", stature_m=STATURE_FEMALE_M, correction_gain=0.7,
-                closing_threshold_m=0.022, depth_bias_sigma_m=0.043),
+                closing_threshold_m=0.022, depth_bias_sigma_m=0.045),
         # 6/10, male.
         Subject("subject5", correction_gain=0.8, closing_threshold_m=0.017,
-                depth_bias_sigma_m=0.031),
+                depth_bias_sigma_m=0.0323),
     )
 }
 """The named subjects; Table 3.4 success targets at r = inf in the comments."""
