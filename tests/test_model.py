@@ -102,3 +102,31 @@ def test_slave_pitch_follows_pitch() -> None:
     q = w.data.qpos[w.torso_qpos]
     assert abs(q[1] - np.deg2rad(15.0)) < np.deg2rad(1.0)
     assert abs(q[2] - q[1]) < np.deg2rad(0.5)
+
+
+def test_closing_thumb_stops_on_the_palm() -> None:
+    """The thumb's distal segment collides with its palm (the only robot self-contact): closed
+    on nothing, the thumb tip rests in front of the palm surface instead of sweeping through
+    it (it reached 2 cm behind the palm surface without the contact pair)."""
+    from cograsp.robot.interface import HandCommand
+    from cograsp.robot.model_builder import FINGER_RADIUS, PALM_HALF, THUMB_LENGTH
+    from cograsp.sim.robot import SimRobot
+
+    world = World(WorldConfig(objects=()))
+    robot = SimRobot(world)
+    m, d = world.model, world.data
+    robot.command_hand("right", HandCommand.PRESHAPE)
+    for _ in range(int(0.5 / m.opt.timestep)):
+        robot.tick()
+        world.step(1)
+    robot.command_hand("right", HandCommand.CLOSE)
+    for _ in range(int(1.0 / m.opt.timestep)):
+        robot.tick()
+        world.step(1)
+    T = world.tool_pose("right")
+    b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "right_hand_thumb_2")
+    tip_world = d.xpos[b] + d.xmat[b].reshape(3, 3) @ np.array([-THUMB_LENGTH[1], 0.0, 0.0])
+    tip_tool = T[:3, :3].T @ (tip_world - T[:3, 3])
+    # The capsule's centre line ends a radius (and a little contact depth) off the surface.
+    assert tip_tool[1] > PALM_HALF[1] + 0.5 * FINGER_RADIUS
+    assert tip_tool[2] > 0.02  # curled toward the fingers, lying along the palm
