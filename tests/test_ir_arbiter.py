@@ -182,3 +182,20 @@ def test_rotation_turns_about_the_point_sensor_2_sees() -> None:
     turned = np.rad2deg(np.arccos((np.trace(R0.T @ arb._T_des[:3, :3]) - 1) / 2))  # type: ignore[attr-defined]
     assert turned > 1.0
     np.testing.assert_allclose(s2(), p0, atol=1e-9)
+
+
+def test_goal_keeps_to_the_joint_slew_rate() -> None:
+    """While the assistance turns and moves the hand, no joint goal changes faster than the
+    30 deg/s slew rate of Table 3.1 (a step beyond it is shortened along the path)."""
+    from cograsp.stations.ir_arbiter import SLEW_RATE_RAD_S
+
+    station, robot = _station(FakeSensors((0.05, 0.06, 0.095)), ratio=0.0, orientation=True)
+    goals = []
+    for k in range(60):
+        t = k / 30.0
+        station.receive(OperatorCommand(t, k, {"right": Q4}, {"right": False}, False), t)
+        station.tick(t)
+        goals.append(robot.q.copy())
+    steps = np.abs(np.diff(np.array(goals), axis=0)).max(axis=1)
+    assert steps.max() <= SLEW_RATE_RAD_S / 30.0 + 1e-9
+    assert steps.max() > 0.5 * SLEW_RATE_RAD_S / 30.0  # it did move, at the rate

@@ -64,7 +64,7 @@ from cograsp.grasping.ir_assist import (
 from cograsp.robot.cartesian import move_tool
 from cograsp.robot.ik import pose_error, solve_arm
 from cograsp.robot.kinematics import fk_arm, fk_chest
-from cograsp.robot.limits import JointLimits, arm_limits
+from cograsp.robot.limits import SLEW_RATE_DEG_S, JointLimits, arm_limits
 from cograsp.robot.model_builder import IR2_POS
 from cograsp.stations.messages import OperatorCommand
 from cograsp.stations.robot_station import ArbiterOutput, RobotStation, register_arbiter
@@ -87,6 +87,15 @@ WINDUP_POSITION_M = 0.005
 """Desired-pose error [m] the IK may leave before xi is reset to what it reached."""
 WINDUP_ANGLE_RAD = float(np.deg2rad(2.0))
 """Desired-orientation error [rad] the IK may leave before the same reset."""
+SLEW_RATE_RAD_S = math.radians(SLEW_RATE_DEG_S)
+"""Joint slew rate [rad/s] (thesis Table 3.1) that the combined motion keeps to."""
+BRANCH_JUMP_RAD = float(np.deg2rad(10.0))
+"""Largest joint change [rad] per cycle taken from the analytic IK. A bigger one means the
+nearest solution left the current branch (a wrist joint at its limit, say): the slew-limited
+arm would then travel between the branches far off the desired path (fig-3.18 at 45 deg:
+J2 and J4 jumped by 36 and 40 deg mid-turn, the hand rose 5 cm and sensor 1 went over the
+box). The arm then follows by damped least squares on its own branch instead, and the
+anti-windup takes the desired pose back to what it reaches."""
 
 
 SIDE_LEVEL_MAX_TILT = 0.7
@@ -146,6 +155,21 @@ class IRTraceSample:
     engaged: bool
     p_des: tuple[float, float, float]
     rotvec_des: tuple[float, float, float]
+
+
+def _step_pose(T: FloatArray, dp_tool: FloatArray, rotvec_tool: FloatArray,
+               centre_tool: FloatArray) -> FloatArray:
+    """The desired pose (4, 4) after one increment: translate by dp_tool [m] and turn by
+    rotvec_tool [rad] (both tool frame) about the point centre_tool [m] of the tool frame,
+    p' = p + R dp + R c - R' c, R' = R exp(rotvec) (eq. 2.34 with the turn of 2.40-2.43)."""
+    out = T.copy()
+    R = T[:3, :3]
+    out[:3, 3] = T[:3, 3] + R @ dp_tool
+    if rotvec_tool.any():
+        R_new = R @ Rotation.from_rotvec(rotvec_tool).as_matrix()
+        out[:3, 3] += (R - R_new) @ centre_tool
+        out[:3, :3] = R_new
+    return out
 
 
 @register_arbiter("ir_assist")
@@ -262,25 +286,37 @@ class IRArbiter:
             return ArbiterOutput(q_tel, self._close_reason)
 
         # Combined: xi(t_i) = lambda_IR dxi_IR + lambda_tel dxi_tel + xi(t_{i-1}) (eq. 2.34).
-        R = self._T_des[:3, :3]
-        self._T_des[:3, 3] += R @ np.asarray(out.delta_p_tool)
-        rv = out.rotvec_delta_tool
-        if rv[0] != 0.0 or rv[1] != 0.0 or rv[2] != 0.0:
-            # Turn about the rotation centre c: p' = p + R c - R' c. With ``rotate_about_face``
-            # c is the point of the face that sensor 2 sees, r2 ahead of it along +y_tool.
-            c = np.asarray(self.rotation_centre_tool, dtype=float)
-            if self.rotate_about_face:
-                c = c + np.array([0.0, float(readings[1]), 0.0])
-            R_new = R @ Rotation.from_rotvec(rv).as_matrix()
-            self._T_des[:3, 3] += (R - R_new) @ c
-            self._T_des[:3, :3] = R_new
+        T_prev = self._T_des.copy()
+        # The increment's two parts: lambda_IR dxi_IR (and the turn) and lambda_tel dxi_tel.
+        dp_ir = out.lambda_ir * np.asarray(out.ir_velocity_tool) * dt
+        dp_tel = np.asarray(out.delta_p_tool) - dp_ir
+        rv = np.asarray(out.rotvec_delta_tool)
+        # With ``rotate_about_face`` the hand turns about the point of the face that sensor 2
+        # sees, r2 ahead of it along +y_tool.
+        c = np.asarray(self.rotation_centre_tool, dtype=float)
+        if self.rotate_about_face:
+            c = c + np.array([0.0, float(readings[1]), 0.0])
+        self._T_des = _step_pose(T_prev, dp_tel + dp_ir, rv, c)
         assert self._q_goal is not None
         side = station.config.side
-        try:
-            self._q_goal = solve_arm(self._T_des, self._q_goal, self._limits, side).q
-        except IKInfeasible:
-            self._q_goal = move_tool(self._q_goal, self._T_des, self._limits, side,
-                                     iterations=self.ik_iterations)
+        q_next = self._follow(self._T_des, side)
+        # The assistance keeps to the joints' slew rate (Table 3.1): a turn about the face point
+        # 7-10 cm ahead of the tool at 30 deg/s asks the elbow for up to 50 deg/s; the
+        # slew-limited arm then lags in that joint alone and leaves the path (the hand rose
+        # 2-5 cm and tilted in fig-3.18, and sensor 1 went over the box). Such a step has its
+        # assistance part shortened (translation and turn alike); the operator's part is kept
+        # whole, as in direct teleoperation, where the command limiter slews the arm after it.
+        step_max = float(np.max(np.abs(q_next - self._q_goal)))
+        if step_max > self._slew_step(dt) and (out.lambda_ir > 0.0):
+            s = self._slew_step(dt) / step_max
+            self._T_des = _step_pose(T_prev, dp_tel + s * dp_ir, s * rv, c)
+            q_next = self._follow(self._T_des, side)
+            step_max = float(np.max(np.abs(q_next - self._q_goal)))
+            if step_max > self._slew_step(dt) and out.lambda_ir >= 1.0:
+                # Pure assistance whose path bends in joint space: shorten there.
+                q_next = self._q_goal + (q_next - self._q_goal) * (self._slew_step(dt) / step_max)
+                self._T_des = fk_arm(q_next, side)
+        self._q_goal = q_next
         # Anti-windup: where the arm cannot follow (reach, joint limits), xi restarts from
         # what the IK reached instead of running away from it.
         T_reached = fk_arm(self._q_goal, station.config.side)
@@ -292,6 +328,25 @@ class IRArbiter:
         return ArbiterOutput(self._q_goal.copy(), self._close_reason)
 
     # --- helpers ----------------------------------------------------------------------------
+    def _follow(self, T_armbase_tool: FloatArray, side: str) -> FloatArray:
+        """Joints (7,) for the desired tool pose from the current goal: the analytic IK's
+        nearest solution, or damped least squares on the current branch where that solution
+        is infeasible or lies on another branch (see BRANCH_JUMP_RAD)."""
+        assert self._q_goal is not None
+        try:
+            q = solve_arm(T_armbase_tool, self._q_goal, self._limits, side).q  # type: ignore[arg-type]
+            if float(np.max(np.abs(q - self._q_goal))) <= BRANCH_JUMP_RAD:
+                return q
+        except IKInfeasible:
+            pass
+        return move_tool(self._q_goal, T_armbase_tool, self._limits, side,  # type: ignore[arg-type]
+                         iterations=self.ik_iterations)
+
+    @staticmethod
+    def _slew_step(dt: float) -> float:
+        """Largest joint change [rad] in one cycle of dt [s] at the slew rate."""
+        return SLEW_RATE_RAD_S * dt
+
     @staticmethod
     def _R_world_armbase(station: RobotStation) -> FloatArray:
         return fk_chest(station.robot.state().q_torso)[:3, :3]
