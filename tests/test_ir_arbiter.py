@@ -187,7 +187,7 @@ def test_rotation_turns_about_the_point_sensor_2_sees() -> None:
 def test_goal_keeps_to_the_joint_slew_rate() -> None:
     """While the assistance turns and moves the hand, no joint goal changes faster than the
     30 deg/s slew rate of Table 3.1 (a step beyond it is shortened along the path)."""
-    from cograsp.stations.ir_arbiter import SLEW_RATE_RAD_S
+    from cograsp.grasping.ir_assist import SLEW_RATE_RAD_S
 
     station, robot = _station(FakeSensors((0.05, 0.06, 0.095)), ratio=0.0, orientation=True)
     goals = []

@@ -80,6 +80,7 @@ from enum import StrEnum
 import numpy as np
 
 from cograsp.errors import ConfigError
+from cograsp.robot.limits import SLEW_RATE_DEG_S
 
 __all__ = [
     "AUTO_CLOSE_R13_ABOVE_M",
@@ -110,7 +111,7 @@ SENSOR_SPACING_M = 0.045
 docs/conventions.md places them 0.045 m apart."""
 PALM_HOLLOW_M = (0.03, 0.045)
 """Distance [m] from the sensors to the hollow of the palm (thesis 3.4.3: 3-4.5 cm)."""
-SLEW_RATE_RAD_S = np.deg2rad(30.0)
+SLEW_RATE_RAD_S = math.radians(SLEW_RATE_DEG_S)
 """Joint slew rate, thesis Table 3.1 (0-30 deg/s): bounds the roll/yaw speed of the hand."""
 
 R_FULL_ASSISTANCE = 0.0

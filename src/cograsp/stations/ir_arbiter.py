@@ -55,6 +55,7 @@ from scipy.spatial.transform import Rotation
 
 from cograsp.errors import ConfigError, IKInfeasible
 from cograsp.grasping.ir_assist import (
+    SLEW_RATE_RAD_S,
     AssistEvent,
     AssistOutput,
     AssistPhase,
@@ -64,7 +65,7 @@ from cograsp.grasping.ir_assist import (
 from cograsp.robot.cartesian import move_tool
 from cograsp.robot.ik import pose_error, solve_arm
 from cograsp.robot.kinematics import fk_arm, fk_chest
-from cograsp.robot.limits import SLEW_RATE_DEG_S, JointLimits, arm_limits
+from cograsp.robot.limits import JointLimits, arm_limits
 from cograsp.robot.model_builder import IR2_POS
 from cograsp.stations.messages import OperatorCommand
 from cograsp.stations.robot_station import ArbiterOutput, RobotStation, register_arbiter
@@ -87,8 +88,6 @@ WINDUP_POSITION_M = 0.005
 """Desired-pose error [m] the IK may leave before xi is reset to what it reached."""
 WINDUP_ANGLE_RAD = float(np.deg2rad(2.0))
 """Desired-orientation error [rad] the IK may leave before the same reset."""
-SLEW_RATE_RAD_S = math.radians(SLEW_RATE_DEG_S)
-"""Joint slew rate [rad/s] (thesis Table 3.1) that the combined motion keeps to."""
 BRANCH_JUMP_RAD = float(np.deg2rad(10.0))
 """Largest joint change [rad] per cycle taken from the analytic IK. A bigger one means the
 nearest solution left the current branch (a wrist joint at its limit, say): the slew-limited
@@ -286,7 +285,7 @@ class IRArbiter:
             return ArbiterOutput(q_tel, self._close_reason)
 
         # Combined: xi(t_i) = lambda_IR dxi_IR + lambda_tel dxi_tel + xi(t_{i-1}) (eq. 2.34).
-        T_prev = self._T_des.copy()
+        T_prev = self._T_des  # _step_pose returns new arrays
         # The increment's two parts: lambda_IR dxi_IR (and the turn) and lambda_tel dxi_tel.
         dp_ir = out.lambda_ir * np.asarray(out.ir_velocity_tool) * dt
         dp_tel = np.asarray(out.delta_p_tool) - dp_ir
@@ -306,15 +305,16 @@ class IRArbiter:
         # 2-5 cm and tilted in fig-3.18, and sensor 1 went over the box). Such a step has its
         # assistance part shortened (translation and turn alike); the operator's part is kept
         # whole, as in direct teleoperation, where the command limiter slews the arm after it.
+        slew = SLEW_RATE_RAD_S * dt  # largest joint change in this cycle
         step_max = float(np.max(np.abs(q_next - self._q_goal)))
-        if step_max > self._slew_step(dt) and (out.lambda_ir > 0.0):
-            s = self._slew_step(dt) / step_max
+        if step_max > slew and out.lambda_ir > 0.0:
+            s = slew / step_max
             self._T_des = _step_pose(T_prev, dp_tel + s * dp_ir, s * rv, c)
             q_next = self._follow(self._T_des, side)
             step_max = float(np.max(np.abs(q_next - self._q_goal)))
-            if step_max > self._slew_step(dt) and out.lambda_ir >= 1.0:
+            if step_max > slew and out.lambda_ir >= 1.0:
                 # Pure assistance whose path bends in joint space: shorten there.
-                q_next = self._q_goal + (q_next - self._q_goal) * (self._slew_step(dt) / step_max)
+                q_next = self._q_goal + (q_next - self._q_goal) * (slew / step_max)
                 self._T_des = fk_arm(q_next, side)
         self._q_goal = q_next
         # Anti-windup: where the arm cannot follow (reach, joint limits), xi restarts from
@@ -341,11 +341,6 @@ class IRArbiter:
             pass
         return move_tool(self._q_goal, T_armbase_tool, self._limits, side,  # type: ignore[arg-type]
                          iterations=self.ik_iterations)
-
-    @staticmethod
-    def _slew_step(dt: float) -> float:
-        """Largest joint change [rad] in one cycle of dt [s] at the slew rate."""
-        return SLEW_RATE_RAD_S * dt
 
     @staticmethod
     def _R_world_armbase(station: RobotStation) -> FloatArray:
