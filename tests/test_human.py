@@ -118,3 +118,38 @@ def test_seeing_the_hand_on_the_table_reveals_depth_and_halts() -> None:
     q = op.q_arm(t)
     assert np.allclose(op.q_arm(t + 1.0), q)  # halted: no sub-movement left
     assert t_contact + op.subject.video_delay_s <= t
+
+
+def _beep_run(expects: bool) -> tuple[SimulatedOperator, float, float]:
+    """An operator reaching toward a via point who hears the detection beep at 1 s."""
+    from cograsp.operator.human import OperatorObservation
+
+    op = SimulatedOperator("subject2", np.random.default_rng(5))
+    grasp_goal = np.asarray(DEFAULT_GOAL_WORLD, dtype=float)
+    op.set_goal(grasp_goal + (0.0, -0.07, 0.08), 0.0, close_on_arrival=False)
+    if expects:
+        op.expects_assistance(grasp_goal)
+    T_cam = np.eye(4)
+    T_cam[:3, 3] = (0.0, 0.0, 1.5)
+    p = grasp_goal + 0.15
+    dt = 1.0 / FRAME_RATE_HZ
+    t_beep = 30 * dt
+    t_rt = t_beep + op.subject.stop_signal_rt_s
+    i = 0
+    while i * dt < t_rt + 2 * dt:
+        op.step(i * dt, OperatorObservation(p, T_cam, beep=i >= 30))
+        i += 1
+    return op, i * dt, t_rt
+
+
+def test_the_detection_beep_halts_an_operator_who_expects_assistance() -> None:
+    """Told the robot hand will do the rest (thesis 3.4.2), the person halts on the beep after
+    the stop-signal reaction time and keeps the grasp pose as the goal."""
+    op, t, t_rt = _beep_run(expects=True)
+    assert op.beep_reacted_s is not None and t_rt - 1e-9 <= op.beep_reacted_s <= t_rt + 1.0 / FRAME_RATE_HZ
+    assert np.allclose(op.goal_world, DEFAULT_GOAL_WORLD)
+    q = op.q_arm(t)
+    assert np.allclose(op.q_arm(t + 1.0), q)  # halted: nothing planned yet
+    ignoring, t2, _ = _beep_run(expects=False)
+    assert ignoring.beep_reacted_s is None
+    assert not np.allclose(ignoring.q_arm(t2 + 1.0), ignoring.q_arm(t2))  # still reaching

@@ -27,7 +27,15 @@ Not a script that moves the hand to the goal. The model (parameters in
    the current movement and the depth misjudgement shrinks by ``contact_depth_correction``:
    the contact has shown where the hand is along the ray. The observation carries the cue
    (:attr:`OperatorObservation.hand_on_table`).
-7. **Tremor** 8-12 Hz of ``tremor_m`` on the hand and **tracker noise** (Kinect v1 skeleton
+7. **The detection beep** (thesis 3.4.2: the subjects were told that on detection the robot
+   hand moves to a grasp by itself, and a beep tells them of the detection). A person who
+   :meth:`~SimulatedOperator.expects_assistance` halts the moving hand ``stop_signal_rt_s``
+   after hearing it (:attr:`OperatorObservation.beep`; no video delay: it is a sound), takes
+   the grasp pose as their goal (any via points of the approach are moot) and from then on
+   plans no new primary movement: they watch the robot hand settle and correct what they
+   still judge wrong, as after any sub-movement. Whether the assistance is on (r < inf)
+   they cannot know (the subjects were not told r), so they react the same at r = inf.
+8. **Tremor** 8-12 Hz of ``tremor_m`` on the hand and **tracker noise** (Kinect v1 skeleton
    jitter about 1 cm) with occasional **tracking loss** (arm joints confidence 0).
 
 Frames: the goal and the observation are in the robot's ``world`` frame; skeleton positions in
@@ -152,6 +160,8 @@ class OperatorObservation:
     T_world_camera: FloatArray
     hand_on_table: bool = False
     """The robot hand is visibly pressing on the table (see :data:`CONTACT_SEEN_N`)."""
+    beep: bool = False
+    """The console has sounded the IR assistance's detection beep (now or earlier)."""
 
 
 @dataclass(frozen=True)
@@ -203,7 +213,17 @@ class SimulatedOperator:
         self._tremor_phase = self.rng.uniform(0.0, 2.0 * np.pi, 3)
         self._noise = np.zeros((N_JOINTS, 3))
         self._lost_until = -np.inf
+        self._assist_goal: FloatArray | None = None
+        self._beep_heard_s: float | None = None
+        self.beep_reacted_s: float | None = None
         self.set_goal(goal_world, t)
+
+    def expects_assistance(self, grasp_goal_world: FloatArray) -> None:
+        """This trial the person was told that the robot hand, on detecting the object, moves
+        to a grasp by itself (thesis 3.4.2): on the beep they halt and make
+        ``grasp_goal_world`` (3,) [m, world] their goal (module docstring, 7). Call after
+        :meth:`reset`."""
+        self._assist_goal = np.asarray(grasp_goal_world, dtype=float).copy()
 
     def set_goal(self, goal_world: FloatArray, t: float, close_on_arrival: bool = True) -> None:
         """A new goal at time t [s] (a goal step): the operator opens the hand and plans a new
@@ -275,10 +295,31 @@ class SimulatedOperator:
         if touching and not self._was_touching:
             self.table_contacts += 1
             self.depth_bias_m *= 1.0 - self.subject.contact_depth_correction
-            q_now = self.q_arm(t)
-            self._q0, self._moves = q_now, []
-            self._next_decision = t + self.subject.feedback_delay_s
+            self._halt(t)
         self._was_touching = touching
+
+    def _beep_cue(self, t: float) -> None:
+        """Halt on the detection beep and keep to the grasp goal (module docstring, 7)."""
+        if self._assist_goal is None or self._beep_heard_s is None or \
+                self.beep_reacted_s is not None or \
+                t < self._beep_heard_s + self.subject.stop_signal_rt_s:
+            return
+        self.beep_reacted_s = t
+        self._halt(t)
+        self.goal_world = self._assist_goal.copy()
+        self.closed = self.arrived = False
+        self.closed_at_s = self.arrived_at_s = None
+        self.close_on_arrival = True
+        self.n_corrections = 0
+        self._t_start = t
+        self._primary_pending = False
+        self._wait_started = None
+
+    def _halt(self, t: float) -> None:
+        """Stop the current sub-movements where the arm is now; look again after the
+        feedback delay."""
+        self._q0, self._moves = self.q_arm(t), []
+        self._next_decision = t + self.subject.feedback_delay_s
 
     def _perceived_speed(self, t: float) -> float:
         t_seen = t - self.subject.video_delay_s
@@ -394,12 +435,15 @@ class SimulatedOperator:
             self._history.append((t, np.asarray(observation.p_world_tool, float).copy(),
                                   np.asarray(observation.T_world_camera, float)[:3, 3].copy()))
             self._touching.append((t, bool(observation.hand_on_table)))
+            if observation.beep and self._beep_heard_s is None:
+                self._beep_heard_s = t
             t_keep = t - s.video_delay_s - 1.0
             while len(self._history) > 2 and self._history[1][0] < t_keep:
                 self._history.pop(0)
             while len(self._touching) > 2 and self._touching[1][0] < t_keep:
                 self._touching.pop(0)
         self._contact_cue(t)
+        self._beep_cue(t)
         self._decide(t)
         p = self._body @ self._R_tc.T + self._p_chest
         p[[Joint.RIGHT_SHOULDER, Joint.RIGHT_ELBOW, Joint.RIGHT_HAND]] = self.true_arm_tracker(t)

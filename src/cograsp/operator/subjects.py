@@ -18,17 +18,18 @@ evaluation runs). Subjects 1-5: full teleoperation of the can through the IR sce
 r = inf (:func:`cograsp.scenarios.ir.run_ir_session`, the operator closes the hand, the grasp
 check lifts and judges); 'default': full teleoperation of the can and the tape from above
 (:func:`cograsp.scenarios.teleop.run_teleop`). Only ``depth_bias_sigma_m`` is fitted (the
-skill parameters keep the ordering set by hand at first): 10 trials at each sigma of 0, 10,
-20, 30, 45 mm, a logistic curve of success against sigma by maximum likelihood, met at the
-thesis' rate. Refitted on 16 Dec 2026 after the thumb was made to stop on the palm and the
-sensor triangle moved 3 mm (1557 s on a loaded machine): subjects 1-5 at 0 / 10 / 20 / 30 /
-45 mm: 10, 9, 6, 7, 6; 10, 9, 5, 6, 5; 9, 9, 8, 6, 5; 10, 10, 8, 8, 3; 10, 10, 8, 5, 4 of 10;
-'default' can 10, 5, 7, 2, 3 and tape 4, 7, 4, 2, 2 of 10. The targets of subjects 2 and 3
-(3 and 2 of 10) lie below every simulated rate, and subject 4's is met only at the top, so
-their sigma is the grid's top, 45 mm: the simulated subjects 2 and 3 stay more successful
-than the thesis' (the contact cue and the grasp's tolerance keep about half of the trials).
-A noise-free operator succeeds every
-time at sigma 0, so the failures come from the person model. ``cograsp reproduce
+skill parameters keep the ordering set by hand at first): 10 trials at each sigma of 0, 15,
+30, 45, 60 mm, a logistic curve of success against sigma by maximum likelihood, met at the
+thesis' rate. Refitted on 16 Dec 2026 (late) after the subjects were made to halt on the
+detection beep (:mod:`cograsp.operator.human`, 7; 484 s): the halt made full teleoperation
+more successful, so the grid now reaches 60 mm. Subjects 1-5 at 0 / 15 / 30 / 45 / 60 mm: 9, 9,
+6, 6, 4; 10, 9, 5, 6, 4; 7, 10, 5, 4, 7; 10, 9, 8, 8, 2; 10, 6, 6, 5, 3 of 10; 'default' can
+10, 5, 3, 1, 2 and tape 4, 6, 4, 2, 1 of 10. The targets of subjects 2-4 (3, 2, 3 of 10) lie
+at or below every simulated rate but the top's, so their sigma is the grid's top, 60 mm: the
+simulated subjects 2-4 stay more successful than the thesis' (the contact cue, the
+corrections after the beep and the grasp's tolerance keep about 40 % of the trials). At
+sigma 0 the failures left come from the rest of the person model (motor noise, tremor,
+tracker noise). ``cograsp reproduce
 calibrate-subjects`` measures the result on the evaluation seeds.
 
 Thesis 3.4.2: five healthy right-handed subjects, 3 male and 2 female (subjects 3 and 4), all
@@ -70,7 +71,8 @@ class Subject:
     Body: stature_m -> upper_arm_m, forearm_m (elbow to hand joint), shoulder_width_m.
     Timing: reaction_time_s (goal appears -> first movement), feedback_delay_s (end of a
     sub-movement -> decision on the next, while watching the robot settle), video_delay_s
-    (what the operator sees lags the robot).
+    (what the operator sees lags the robot), stop_signal_rt_s (the detection beep is heard
+    -> the moving hand halts).
     Motor: primary_gain (fraction of the planned primary movement executed), correction_gain
     (fraction of each perceived error corrected), motor_noise_k (SD of the executed joint
     amplitude per unit amplitude: signal-dependent noise), peak_joint_speed_rad_s, tremor_m,
@@ -92,6 +94,7 @@ class Subject:
     reaction_time_s: float = 0.25
     feedback_delay_s: float = 0.2
     video_delay_s: float = 0.1
+    stop_signal_rt_s: float = 0.22
     primary_gain: float = 0.92
     correction_gain: float = 0.75
     motor_noise_k: float = 0.08
@@ -112,8 +115,8 @@ class Subject:
     contact_depth_correction: float = 0.8
 
     def __post_init__(self) -> None:
-        positive = ("stature_m", "reaction_time_s", "feedback_delay_s", "peak_joint_speed_rad_s",
-                    "closing_threshold_m", "patience_s")
+        positive = ("stature_m", "reaction_time_s", "feedback_delay_s", "stop_signal_rt_s",
+                    "peak_joint_speed_rad_s", "closing_threshold_m", "patience_s")
         for f in positive:
             if not getattr(self, f) > 0:
                 raise ConfigError(f"subject {self.name!r}: {f} must be > 0, got "
@@ -154,6 +157,9 @@ class Subject:
 #   Posner 1968; Elliott et al. 2001, Psychol. Bull. 127; Elliott et al. 2010 review);
 #   the brief's 150-250 ms.
 # - video_delay_s 0.1: streamed head-camera video (design choice; a few frames).
+# - stop_signal_rt_s 0.22: stopping an ongoing movement on an auditory signal takes about
+#   0.2-0.25 s (stop-signal reaction time: Logan & Cowan 1984, Psychol. Rev. 91; Verbruggen &
+#   Logan 2008, Trends Cogn. Sci. 12).
 # - primary_gain 0.92: primary sub-movements undershoot the target by several per cent
 #   (Elliott et al. 2001; Meyer et al. 1988, Psychol. Rev. 95).
 # - motor_noise_k 0.08: endpoint SD proportional to the movement (signal-dependent noise,
@@ -188,22 +194,22 @@ SUBJECTS: dict[str, Subject] = {
         # the module docstring). The bottle entry does not enter: from above the hand model
         # knocks the bottle over before closing (see cograsp.scenarios.teleop), whatever the
         # operator does.
-        Subject("default", depth_bias_sigma_m=0.0051),
+        Subject("default", depth_bias_sigma_m=0.0047),
         # Table 3.4 r = inf: 7/10, male: the most skilled.
         Subject("subject1", correction_gain=0.85, closing_threshold_m=0.015,
-                depth_bias_sigma_m=0.030, motor_noise_k=0.06),
+                depth_bias_sigma_m=0.0314, motor_noise_k=0.06),
         # 3/10, male.
         Subject("subject2", correction_gain=0.7, closing_threshold_m=0.022,
-                depth_bias_sigma_m=0.045),
+                depth_bias_sigma_m=0.06),
         # 2/10, female.
         Subject("subject3", stature_m=STATURE_FEMALE_M, correction_gain=0.65,
-                closing_threshold_m=0.025, depth_bias_sigma_m=0.045, reaction_time_s=0.28),
+                closing_threshold_m=0.025, depth_bias_sigma_m=0.06, reaction_time_s=0.28),
         # 3/10, female.
         Subject("subject4", stature_m=STATURE_FEMALE_M, correction_gain=0.7,
-                closing_threshold_m=0.022, depth_bias_sigma_m=0.045),
+                closing_threshold_m=0.022, depth_bias_sigma_m=0.06),
         # 6/10, male.
         Subject("subject5", correction_gain=0.8, closing_threshold_m=0.017,
-                depth_bias_sigma_m=0.0323),
+                depth_bias_sigma_m=0.0321),
     )
 }
 """The named subjects; Table 3.4 success targets at r = inf in the comments."""

@@ -51,7 +51,7 @@ from numpy.typing import NDArray
 import cograsp.stations.ir_arbiter  # noqa: F401  (registers the "ir_assist" arbiter)
 from cograsp.errors import ConfigError, IKInfeasible
 from cograsp.grasping.catalog import get_object
-from cograsp.grasping.ir_assist import IRAssistConfig
+from cograsp.grasping.ir_assist import AssistEvent, IRAssistConfig
 from cograsp.operator.hand_state import HandState, OperatorCloud, classify_hand
 from cograsp.operator.human import FRAME_RATE_HZ
 from cograsp.operator.recording import (
@@ -463,6 +463,10 @@ class IROperatorSource(SimulatedOperatorSource):
     operator reaches ``goals`` in turn (a via point beside the object, then the grasp pose);
     reaching a via point (where the plain operator would close) just starts the next reach.
 
+    grasp_goal: the grasp pose (3,) [m, world] of a person told that on detection the robot
+    hand moves to a grasp by itself (:meth:`SimulatedOperator.expects_assistance`; None for
+    a person who means to withdraw).
+
     instructed: thesis 3.4.2's assisted trials. Subjects were told that on detection the
     robot hand moves to a grasp by itself and closes automatically, and that raising the left
     hand closes it manually. So this person never closes their own right hand: when they judge
@@ -472,15 +476,24 @@ class IROperatorSource(SimulatedOperatorSource):
     """
 
     def __init__(self, *args: Any, goals: tuple[FloatArray, ...] = (), instructed: bool = False,
-                 hold_s: float = 6.0, **kwargs: Any) -> None:
+                 hold_s: float = 6.0, grasp_goal: FloatArray | None = None,
+                 **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self._goals = [np.asarray(g, dtype=float) for g in goals]
         self.instructed = instructed
         self.hold_s = hold_s
+        self.grasp_goal = grasp_goal
         self.raised_left = False
+
+    def connect(self) -> None:
+        super().connect()
+        if self.grasp_goal is not None:
+            self.operator.expects_assistance(self.grasp_goal)
 
     def read(self) -> SkeletonFrame:
         frame = super().read()
+        if self.operator.beep_reacted_s is not None:  # the beep: the via points are moot
+            self._goals.clear()
         if self.closed and self._goals:  # a via point reached: on to the next goal
             self.operator.set_goal(self._goals.pop(0), frame.timestamp_s)
             self.closed = False
@@ -562,9 +575,15 @@ def run_ir_session(
     closes = full_teleop if operator_closes is None else operator_closes
     sensors = SimProximitySensors(world, np.random.default_rng(rng.integers(2**32)))
     config = _assist_config(ratio, orientation, auto_close=auto_close and not full_teleop)
+    beeps: list[float] = []  # the console's detection beep (thesis 3.4.2), heard by the person
+
+    def console(t: float, event: str) -> None:
+        if event == AssistEvent.OBJECT_DETECTED.value:
+            beeps.append(t)
+
     station = RobotStation(robot, RobotStationConfig(
         side="right", arbiter="ir_assist", on_close="close_hand", wrist_deg=IR_WRIST_DEG,
-        arbiter_args={"sensors": sensors, "config": config},
+        arbiter_args={"sensors": sensors, "config": config, "on_event": console},
     ))
     arbiter = station.arbiter
     assert isinstance(arbiter, IRArbiter)
@@ -584,7 +603,9 @@ def run_ir_session(
                                 goals=(beside, goal) if withdraw_m is None else
                                 (beside, goal, goal + np.asarray(withdraw_m)),
                                 instructed=not closes,
-                                hold_s=OPERATOR_HOLD_S)
+                                hold_s=OPERATOR_HOLD_S,
+                                # told to grasp: on the beep the robot hand does the rest
+                                grasp_goal=goal if withdraw_m is None else None)
         source = live
     else:
         source = ReplaySource(replay)
@@ -600,6 +621,7 @@ def run_ir_session(
     p_tool: list[FloatArray] = []
     p_s3: list[FloatArray] = []
     k_hand = 0
+    first_touch: float | None = None  # the hand's first contact with the object [s]
     hand = HandState.OPEN
     last: SkeletonFrame | None = None
     source.connect()
@@ -609,7 +631,7 @@ def run_ir_session(
                 while steps_left and (cycle.frame_no + 1) * dt_frame >= steps_left[0][0]:
                     t_goal, g = steps_left.pop(0)
                     live.operator.set_goal(np.asarray(g, dtype=float), t_goal)
-                live.observe(cycle.observation())
+                live.observe(replace(cycle.observation(), beep=bool(beeps)))
                 frame = live.read()
                 cloud = live.hand_cloud()
                 hand = classify_hand(cloud.cloud, cloud.p_hand_joint).state
@@ -636,6 +658,8 @@ def run_ir_session(
             ts.append(world.time)
             p_tool.append(T[:3, 3].copy())
             p_s3.append(sensor_positions_world(T)[2])
+            if first_touch is None and world.hand_contact_count("right", place.body_name):
+                first_touch = world.time
     finally:
         source.close()
         if writer is not None:
@@ -657,6 +681,7 @@ def run_ir_session(
         "manual_override": live is not None and live.raised_left,
         "p_sensor3_at_close": None if s3_close is None else s3_close.tolist(),
         "object_at_start": p_obj.tolist(),
+        "first_touch_s": first_touch,
     }
 
     def trial(result: TrialResult) -> IROperatorTrial:
