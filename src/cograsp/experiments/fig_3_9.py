@@ -17,7 +17,10 @@ through :class:`cograsp.operator.recording.ReplaySource` twice on the same world
 with the recorded hand states (the operator closes), and r = 0 (the auto-close closes; the
 recorded right-hand states are not forwarded, as in the assisted trials of 3.4.2). The robot
 station sees the same JSON commands either way. The first 15 candidates whose sensors saw the
-can in the recording are kept. Positions are world-frame (the base frame's axes, torso at 0).
+can in the recording before the hand touched it are kept (thesis: "in the conditions that the
+IR sensors could detect the object"; a run whose hand lands on the can with every beam above
+its top could not be assisted: the palm meets the can before anything is seen). Positions are
+world-frame (the base frame's axes, torso at 0).
 """
 
 from __future__ import annotations
@@ -63,7 +66,9 @@ def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
         path = Path(tmp) / "teleop.mcap"
         rec = run_ir_session("can", seed=seed, subject=params["subject"], ratio=math.inf,
                              recording=path, lift=False)
-        out["detected"] = rec.first_detection_s is not None
+        seen, touched = rec.first_detection_s, rec.result.details["first_touch_s"]
+        out["detected"] = seen is not None
+        out["seen_before_touch"] = seen is not None and (touched is None or seen < touched)
         for mode, ratio in (("teleop", math.inf), ("assisted", 0.0)):
             tr = run_ir_session("can", seed=seed, ratio=ratio, replay=path)
             p = tr.p_sensor3_at_close
@@ -74,15 +79,22 @@ def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
     return out
 
 
+def _kept(trials: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The first N_KEPT candidates whose sensors saw the can before the hand touched it."""
+    return [t for t in trials if t.get("seen_before_touch", t["detected"])][:N_KEPT]
+
+
 def _summarise(trials: list[dict[str, Any]]) -> dict[str, Any]:
-    kept = [t for t in trials if t["detected"]][:N_KEPT]
+    kept = _kept(trials)
     success = {m: sum(int(t[m]["success"]) for t in kept) for m in ("teleop", "assisted")}
     var: dict[str, list[float] | None] = {}
     for m in ("teleop", "assisted"):
         pts = np.array([t[m]["p_sensor3"] for t in kept if t[m]["p_sensor3"] is not None])
         var[m] = pts.var(axis=0).tolist() if len(pts) > 1 else None
     return {"success": success, "of": len(kept), "variance_m2": var,
-            "candidates": len(trials), "detected": sum(int(t["detected"]) for t in trials)}
+            "candidates": len(trials), "detected": sum(int(t["detected"]) for t in trials),
+            "seen_before_touch": sum(int(t.get("seen_before_touch", t["detected"]))
+                                     for t in trials)}
 
 
 def _figure(doc: dict[str, Any], path: Path) -> None:
@@ -91,7 +103,7 @@ def _figure(doc: dict[str, Any], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    kept = [t for t in doc["trials"] if t["detected"]][:N_KEPT]
+    kept = _kept(doc["trials"])
     fig, axes = plt.subplots(1, 2, figsize=(9, 4))
     for ax, (i, j, lab) in zip(axes, ((0, 1, ("x [m]", "y [m]")), (0, 2, ("x [m]", "z [m]"))),
                                strict=True):
