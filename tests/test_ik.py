@@ -416,3 +416,66 @@ def test_best_at_matches_brute_force() -> None:
             q_sol = ik._branch_solution(ctx.tgt, geo, x, found[2], ctx.lo, ctx.hi, qc, w)
             assert q_sol is not None
             np.testing.assert_allclose(found[1], q_sol[1], atol=1e-9)
+
+
+def test_joint_slopes_match_finite_differences() -> None:
+    """The analytic slopes dq/dJ2 of a branch's joint path (implicit differentiation of the
+    closed form) agree with central differences of the closed form, and computing them from
+    the joints alone gives the same (random targets and J2 values, every branch, both arms)."""
+    rng = np.random.default_rng(41)
+    h = 1e-6
+    checked = 0
+    for side, seed in (("right", 42), ("left", 43)):
+        flip, branches, geo, lower, upper = _branch_setup(side, _wide_wrist_limits())
+        Q, T = _targets(60, seed, side)
+        for q, Tq in zip(Q, T, strict=True):
+            tgt = ik._target(Tq, geo)
+            x = float(geo.signs[2] * q[2]) if rng.random() < 0.5 else float(
+                rng.uniform(lower[2], upper[2])
+            )
+            for b in branches:
+                point = ik._branch_point(tgt, geo, x, b, True)
+                ahead = ik._branch_angles(tgt, geo, x + h, b)
+                behind = ik._branch_angles(tgt, geo, x - h, b)
+                if point is None or ahead is None or behind is None:
+                    continue
+                q_b, slopes = point
+                assert slopes is not None
+                diff = (np.array(ahead) - np.array(behind) + math.pi) % (2 * math.pi) - math.pi
+                fd = diff / (2 * h)
+                if np.max(np.abs(fd)) > 50.0:  # next to a fold: differences are unreliable
+                    continue
+                np.testing.assert_allclose(slopes, fd, rtol=1e-5, atol=1e-5)
+                from_q = ik._self_motion(tgt, geo, q_b)
+                assert from_q is not None
+                np.testing.assert_allclose(from_q, slopes, rtol=1e-9, atol=1e-9)
+                checked += 1
+    assert checked > 300
+
+
+@pytest.mark.parametrize("profile", ["calibrated", "thesis"])
+def test_elbow_signs_keep_every_feasible_elbow(profile: str) -> None:
+    """A J3 branch that the per-target interval bound drops has no J3 solution within the
+    limits at any J2 of a fine grid over the J2 range (both arms); and under the calibrated
+    profile (J3 stops at 0 deg) it drops one for most targets (else it would save nothing)."""
+    user_limits = arm_limits(profile)
+    dropped = 0
+    for side, seed in (("right", 44), ("left", 45)):
+        geo = ik._geometry(side)  # type: ignore[arg-type]
+        prof = ik._profile(side, geo, user_limits, ik.DEFAULT_FREE_SAMPLES)  # type: ignore[arg-type]
+        lo3, hi3 = prof.lo[3], prof.hi[3]
+        grid = np.linspace(prof.lower[2], prof.upper[2], 2001)
+        Q, T = _targets(100, seed, side, profile)
+        for Tq in T:
+            tgt = ik._target(Tq, geo)
+            signs = ik._elbow_signs(tgt, geo, prof.elbow, lo3, hi3)
+            for sign3 in (1.0, -1.0):
+                if sign3 in signs:
+                    continue
+                dropped += 1
+                for x in grid:
+                    q = ik._branch_angles(tgt, geo, float(x), (sign3, 1.0, False))
+                    if q is not None:
+                        v3 = lo3 + (q[3] - lo3) % (2 * math.pi)
+                        assert v3 > hi3, (side, sign3, float(x))
+    assert dropped > 100 or profile != "calibrated"

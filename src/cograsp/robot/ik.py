@@ -30,10 +30,12 @@ distance and verifying it by forward kinematics:
 - the fast path (:func:`_solve_fast`, plain float math): J2 starts at the current joints' J2
   (or, when nothing there is within the limits, at the nearest coarse-grid J2 that has a
   within-limit solution), the closest branch there is followed to its closest solution by a
-  1-D search in J2 (a Gauss-Newton step on the joint paths, then Newton steps; joint-limit
-  crossings located exactly), and a branch-and-bound check of the other branches at every
-  sample of the sweep's coarse J2 grid that could hold a closer candidate proves that none
-  does. A target near the current posture usually takes this path;
+  1-D search in J2 (Newton steps on the joint paths, whose slopes along the branch, the
+  arm's self-motion, come in closed form by implicit differentiation; joint-limit crossings
+  located exactly), and a branch-and-bound check of the other branches at every sample of
+  the sweep's coarse J2 grid that could hold a closer candidate (after an interval bound over
+  the whole J2 range has dropped an elbow solution that cannot be within the limits) proves
+  that none does. A target near the current posture usually takes this path;
 - the sweep, when the fast path declines (nothing within the limits near the current J2, a
   fold, a closer candidate elsewhere, ...): one vectorised closed-form evaluation of a coarse
   grid over the J2 range (which includes the current J2), then a plain-float 1-D search
@@ -107,6 +109,8 @@ _LIMIT_TOL = 1e-9
 _TWO_PI = 2.0 * math.pi
 _Branch = tuple[float, float, bool]
 """A branch of the closed form: (J3 arccos sign, J1 arccos sign, flipped wrist)."""
+_BOTH_ELBOWS = (1.0, -1.0)
+"""Both J3 arccos signs (:func:`_elbow_signs` may drop one)."""
 _Solution = tuple[float, list[float]]
 """(weighted squared distance to the current joints [rad^2], q (7,) [rad])."""
 _ONES7 = np.ones(7)
@@ -651,14 +655,20 @@ def _verified_best(
     return None
 
 
-def _branch_angles(
-    tgt: _Target, geo: _ArmGeometry, q2: float, branch: _Branch
-) -> tuple[float, float, float, float, float, float, float] | None:
+_Angles = tuple[float, float, float, float, float, float, float]
+"""(7,) joint angles [rad] or slopes [1] of one closed-form solution."""
+
+
+def _branch_point(
+    tgt: _Target, geo: _ArmGeometry, q2: float, branch: _Branch, slopes: bool
+) -> tuple[_Angles, _Angles | None] | None:
     """One branch of :func:`_candidates` at one J2, in plain float math (no numpy overhead).
 
     q2: J2 [rad]; branch: (J3 arccos sign, J1 arccos sign, flipped wrist). Returns the 7 joint
-    angles [rad] (DH angle minus offset, not wrapped into the limits), or None if the branch
-    does not exist at q2 (an arccos argument beyond +-1).
+    angles [rad] (DH angle minus offset, not wrapped into the limits) and, if slopes, their
+    slopes dq/dJ2 along the branch (:func:`_joint_slopes`, from the closed form's own sines
+    and cosines; else None); None if the branch does not exist at q2 (an arccos argument
+    beyond +-1) or, with slopes, sits exactly on a singularity.
     """
     a2, d2, a3, d4, off0, off1, off2, off3, off4, off5, off6, e3a, e3a0, beta, e3g = geo.chain
     _, _, _, tz, (ra0, ra1, ra2), (r0, r1, r2), (rb0, rb1, rb2), k3, phi = tgt
@@ -687,12 +697,29 @@ def _branch_angles(
     e0, e2 = -c2 * s3, -s2 * s3
     f, m1 = c1 * e0 + s1 * c3, c1 * c3 - s1 * e0
     m0, m2 = c0 * f + s0 * e2, s0 * f - c0 * e2
-    th5 = math.acos(1.0 if u1 > 1.0 else (u1 if u1 > -1.0 else -1.0))  # clipped into [-1, 1]
+    c5 = 1.0 if u1 > 1.0 else (u1 if u1 > -1.0 else -1.0)  # u1 clipped into [-1, 1]
+    th5 = math.acos(c5)
     th4 = math.atan2(-u2, u0)
     th6 = math.atan2(rb0 * m0 + rb1 * m1 + rb2 * m2, ra0 * m0 + ra1 * m1 + ra2 * m2)
     if flip:
         th4, th5, th6 = th4 + math.pi, -th5, th6 + math.pi
-    return th0 - off0, th1 - off1, q2, th3 - off3, th4 - off4, th5 - off5, th6 - off6
+    angles = (th0 - off0, th1 - off1, q2, th3 - off3, th4 - off4, th5 - off5, th6 - off6)
+    if not slopes:
+        return angles, None
+    s5 = math.hypot(u0, u2)  # = sin th5 (u is a unit vector), and (u0, -u2) / s5 = (c4, s4)
+    if s5 == 0.0:
+        return None
+    c4, s4 = u0 / s5, -u2 / s5
+    if flip:
+        c4, s4, s5 = -c4, -s4, -s5
+    dq = _joint_slopes(geo, tz, c1, s1, c2, s2, c3, s3, px, py, pz, c4, s4, c5, s5)
+    return None if dq is None else (angles, dq)
+
+
+def _branch_angles(tgt: _Target, geo: _ArmGeometry, q2: float, branch: _Branch) -> _Angles | None:
+    """The joint angles of :func:`_branch_point` alone (7,) [rad], or None."""
+    point = _branch_point(tgt, geo, q2, branch, False)
+    return None if point is None else point[0]
 
 
 def _within_limits(
@@ -986,8 +1013,6 @@ def _refine(
 # the fast path: the free-angle iteration started at the current J2
 
 
-FAST_STEP = 0.02
-"""Spacing [rad] of the fast path's first two J2 points: the current J2 and FAST_STEP on."""
 FAST_ITERATIONS = 10
 """Steps of the fast path's 1-D search at most; without convergence it declines."""
 FAST_FTOL = 1e-8
@@ -996,8 +1021,9 @@ than this [rad^2] (as its model predicts): the distance is then within about
 FAST_FTOL / (2 distance), ~1e-8 rad, of the minimum's (a few 1e-6 rad next to a fold, where
 the joints move like a square root of J2), far below the encoder resolution (0.022 deg,
 3.8e-4 rad)."""
-FAST_PROBE = 1e-3
-"""Step [rad] into the J2 interval from a bound of it, to tell a minimum on the bound."""
+FAST_FOLD_HALVINGS = 3
+"""Where a step of the fast path's search lands beyond the end of its branch (a fold), it is
+halved up to this many times before the search declines."""
 FAST_MAX_STEP = 0.5
 """Longest step [rad] of the fast path's search: a longer one means the current J2 is not
 near a minimum of its branch, and the fast path declines."""
@@ -1044,6 +1070,7 @@ def _other_branch_closer(
     bound: float,
     skip_from: float = -math.inf,
     skip_to: float = math.inf,
+    elbows: tuple[float, ...] = _BOTH_ELBOWS,
 ) -> bool:
     """Whether a branch other than skip (skip too, outside J2 in [skip_from, skip_to] [rad])
     has a within-limit candidate closer than bound [rad^2] at a sample of the coarse J2 grid
@@ -1061,6 +1088,9 @@ def _other_branch_closer(
     th1c, r1^2 = (bound - distance so far) / w1 < (pi/2)^2, F is monotone if
     |F'(th1c)| >= rho r1 (>= rho sin r1); then it has at most one zero there, of the sign of
     F'(th1c). If that is skip's sign, the other solution is farther than r1: too far.
+
+    elbows: the J3 arccos signs to check, those :func:`_elbow_signs` leaves (a dropped one
+    has no within-limit J3 solution at any J2 of the profile).
     """
     tgt, geo, _, _, qc, w, lo, hi = ctx
     a2, d2, a3, d4 = geo.a2, geo.d2, geo.a3, geo.d4
@@ -1088,7 +1118,7 @@ def _other_branch_closer(
             continue
         skipped = skip if skip_from <= q2 <= skip_to else None
         acos3 = math.acos(x3)
-        for sign3 in (1.0, -1.0):
+        for sign3 in elbows:
             th3 = phase3 + sign3 * acos3
             v3 = lo3 + (th3 - off3 - lo3) % tau
             if v3 > hi3:
@@ -1226,7 +1256,11 @@ limits (_needs_flip)."""
 
 
 def _best_at(
-    smp: _Sample, ctx: _Search, flip: bool, bound: float = math.inf
+    smp: _Sample,
+    ctx: _Search,
+    flip: bool,
+    bound: float = math.inf,
+    elbows: tuple[float, ...] = _BOTH_ELBOWS,
 ) -> tuple[float, list[float], _Branch] | None:
     """The closest within-limit solution at one J2 sample, if it is closer than bound.
 
@@ -1235,8 +1269,9 @@ def _best_at(
     J5, J4, J6 (the last four by :func:`_finish_branch`), and a branch is dropped as soon as a
     joint breaks its limit or the weighted squared distance of the joints so far reaches
     bound [rad^2] (the other terms only add to it); of the two J1 solutions the closer goes
-    first, so that the other is usually dropped early. Returns (cost, q (7,) wrapped into the
-    limits, branch), or None if no branch beats bound.
+    first, so that the other is usually dropped early. elbows: the J3 arccos signs to try
+    (default both; :func:`_elbow_signs`). Returns (cost, q (7,) wrapped into the limits,
+    branch), or None if no branch beats bound.
     """
     q2, c2, s2, phase3, inv_h3, g3 = smp
     tgt, geo, _, _, qc, w, lo, hi = ctx
@@ -1256,7 +1291,7 @@ def _best_at(
     wrists = _WRISTS[flip]
     found: tuple[float, list[float], _Branch] | None = None
     acos3 = math.acos(x3)
-    for sign3 in (1.0, -1.0):  # 1. elbow
+    for sign3 in elbows:  # 1. elbow (the J3 signs left by _elbow_signs)
         th3 = phase3 + sign3 * acos3
         v3 = lo3 + (th3 - off3 - lo3) % tau
         if v3 > hi3:
@@ -1315,8 +1350,9 @@ class _BranchMinimum(NamedTuple):
     seen_to: float
 
 
-_CROSSING_ITERATIONS = 12
-"""Regula falsi steps at most to locate where a branch leaves a joint's limits."""
+_CROSSING_ITERATIONS = 40
+"""Regula falsi (or bisection) steps at most to locate where a branch leaves a joint's
+limits (the search's wide first steps can leave a wide bracket)."""
 _CROSSING_XTOL = 1e-12
 """... until the bracket is shorter than this [rad] of J2."""
 
@@ -1332,7 +1368,9 @@ def _limit_crossing(
 
     q_out: the branch's (unwrapped) angles at x_out, where some joint breaks its limit. The
     Illinois variant of regula falsi on that joint's signed distance to the limit it crosses
-    (switching joint if another one breaks its limit first). Returns (cost, J2, q) of the
+    (switching joint if another one breaks its limit first), bisecting where rounding leaves
+    the distances no sign change to interpolate (an end that converged from outside would
+    otherwise leave the within-limit end short of the crossing). Returns (cost, J2, q) of the
     within-limit end of the final bracket (at most _CROSSING_XTOL from the crossing), or None
     if the branch ends (a fold) in between.
     """
@@ -1364,23 +1402,25 @@ def _limit_crossing(
     m_in, m_out = margin(q_in, j, upper), margin(q_out, j, upper)
     side = 0
     for _ in range(_CROSSING_ITERATIONS):
-        if abs(x_out - x_in) < _CROSSING_XTOL or not m_in > 0.0 > m_out:
+        if abs(x_out - x_in) < _CROSSING_XTOL:
             break
-        x = (x_in * m_out - x_out * m_in) / (m_out - m_in)
+        x = (x_in * m_out - x_out * m_in) / (m_out - m_in) if m_in > 0.0 > m_out else math.nan
+        if not min(x_in, x_out) < x < max(x_in, x_out):  # margins lost to rounding: bisect
+            x = 0.5 * (x_in + x_out)
         q = _branch_angles(tgt, geo, x, branch)
         if q is None:  # a fold between: not a limit crossing
             return None
         sol = _within_limits(q, lo, hi, qc, w)
         if sol is not None:
-            x_in, m_in, sol_in = x, margin(q, j, upper), sol
+            x_in, q_in, m_in, sol_in = x, q, margin(q, j, upper), sol
             if side == -1:
                 m_out *= 0.5
             side = -1
             continue
         k, _, k_upper = excess(q)
-        if k != j:  # another joint leaves its limits first: follow that one
+        if k != j:  # another joint leaves its limits first: follow that one (from x_in)
             j, upper = k, k_upper
-            m_in = margin(q_in if q_in is not None else q, j, upper)
+            m_in = margin(q_in, j, upper)
             side = 0
         x_out, m_out, q_out = x, margin(q, j, upper), q
         if side == 1:
@@ -1389,141 +1429,202 @@ def _limit_crossing(
     return sol_in[0], x_in, sol_in[1]
 
 
-def _gauss_newton_step(
-    a: float, qa: list[float], b: float, qb: list[float], qc: list[float], w: list[float]
-) -> tuple[float, float]:
-    """A Gauss-Newton step for the distance along a branch, from two points on it.
+def _self_motion(tgt: _Target, geo: _ArmGeometry, q: Sequence[float]) -> _Angles | None:
+    """The slopes dq/dJ2 (7,) [1] of the joint path through the solution q along its branch
+    (:func:`_joint_slopes`), from q (7,) alone [rad, DH angles minus offsets, wrapped or not];
+    None exactly on a singularity."""
+    _, _, _, _, _, off1, off2, off3, off4, off5, _, _, _, _, _ = geo.chain
+    a2, d2, a3, d4 = geo.a2, geo.d2, geo.a3, geo.d4
+    th1, th2, th3, th4, th5 = q[1] + off1, q[2] + off2, q[3] + off3, q[4] + off4, q[5] + off5
+    c2, s2, c3, s3 = math.cos(th2), math.sin(th2), math.cos(th3), math.sin(th3)
+    big_a = a3 - d4 * s3
+    return _joint_slopes(
+        geo, tgt.tz, math.cos(th1), math.sin(th1), c2, s2, c3, s3,
+        a2 + c2 * big_a, -d2 - d4 * c3, s2 * big_a,
+        math.cos(th4), math.sin(th4), math.cos(th5), math.sin(th5),
+    )
 
-    a, b: J2 [rad] of two solutions qa, qb (7,) on one branch, a the closer to qc. Each
-    joint's path q_j(J2) is taken as the line through them, and sum w_j (q_j - qc_j)^2 of
-    that model minimised: the J2 of the point on the line closest to qc. Returns that J2 and
-    h = f''/2 of the model [1]. The joints' paths are nearly straight over the steps this
-    takes, so the step lands far closer to the minimum than a parabola through three costs.
+
+def _joint_slopes(
+    geo: _ArmGeometry,
+    tz: float,
+    c1: float,
+    s1: float,
+    c2: float,
+    s2: float,
+    c3: float,
+    s3: float,
+    px: float,
+    py: float,
+    pz: float,
+    c4: float,
+    s4: float,
+    c5: float,
+    s5: float,
+) -> _Angles | None:
+    """The slopes dq/dJ2 (7,) [1] of the joint path of a solution along its branch: the arm's
+    self-motion there (the Jacobian's null space), scaled to dJ2 = 1.
+
+    The solution as the closed form sees it (:func:`_branch_point`): cosines and sines of its
+    DH angles th1..th5, (px, py, pz) = W - S before the J0, J1 rotations [m], and tz, the
+    target's [m]. Implicit differentiation of the closed form's equations, so it holds for
+    any branch:
+
+    1. elbow, alpha sin th3 + beta cos th3 = k3 - e3_gamma cos th2 with
+       alpha = e3_alpha cos th2 - e3_alpha0: dth3 = sin th2 (e3_gamma + e3_alpha sin th3) /
+       (alpha cos th3 - beta sin th3);
+    2. shoulder, F = sin th1 px + cos th1 py - tz = 0: dth1 = -(sin th1 dpx + cos th1 dpy) / X,
+       X = cos th1 px - sin th1 py (= dF/dth1), and th0 = phi - atan2(-pz, X):
+       dth0 = (X dpz - pz dX) / (pz^2 + X^2);
+    3. wrist: the tool keeps its orientation, so the wrist's angular velocity cancels that of
+       frame 3, omega_3 (body frame; R_03 = Rx90 Rz(th0) Rx90 Rz(th1) Rx90 Rz(th2) Rx90
+       Rz(th3), summed from J0 outward). With M = Rz(th4) Rx90 Rz(th5) Rx90 Rz(th6)
+       = Rx90 W Rx(-90) (as in :func:`_candidates`), M's spatial angular velocity
+       dth4 e_z + dth5 (s4, -c4, 0) + dth6 (c4 s5, s4 s5, -c5) = -Rx90 omega_3 = t, so
+       dth6 = (c4 t_x + s4 t_y) / s5, dth5 = s4 t_x - c4 t_y, dth4 = t_z + c5 dth6.
+
+    The slopes grow without bound toward a fold (where two J1 or two J3 solutions meet) and
+    the wrist singularity (sin th5 = 0); None exactly on one. The tests compare them with
+    finite differences of :func:`_branch_angles`.
     """
-    iab = 1.0 / (b - a)
-    g = h = 0.0
-    for j in range(7):  # (an index loop: zip over four lists costs more than the arithmetic)
-        va = qa[j]
-        s1 = (qb[j] - va) * iab
-        ws1 = w[j] * s1
-        g += ws1 * (va - qc[j])
-        h += ws1 * s1
-    return (a - g / h if h > 0.0 else math.nan), h
+    _, _, a3, d4, _, _, _, _, _, _, _, e3a, e3a0, beta, e3g = geo.chain
+    den3 = (e3a * c2 - e3a0) * c3 - beta * s3
+    x1 = c1 * px - s1 * py
+    if den3 == 0.0 or x1 == 0.0 or s5 == 0.0:
+        return None
+    dth3 = s2 * (e3g + e3a * s3) / den3  # 1. elbow
+    big_a, dbig_a = a3 - d4 * s3, -d4 * c3 * dth3
+    dpx, dpy, dpz = c2 * dbig_a - s2 * big_a, d4 * s3 * dth3, s2 * dbig_a + c2 * big_a
+    dth1 = -(s1 * dpx + c1 * dpy) / x1  # 2. shoulder
+    dx1 = c1 * dpx - s1 * dpy - dth1 * tz  # (s1 px + c1 py = tz)
+    dth0 = (x1 * dpz - pz * dx1) / (pz * pz + x1 * x1)
+    # 3. wrist: omega_3 = e_z dth3 + A3 (e_z + A2 (e_z dth1 + A1 e_z dth0)), A = Rz(-th) Rx(-90)
+    wx, wy, wz = 0.0, 0.0, dth0
+    wx, wy, wz = c1 * wx + s1 * wz, c1 * wz - s1 * wx, dth1 - wy
+    wx, wy, wz = c2 * wx + s2 * wz, c2 * wz - s2 * wx, 1.0 - wy
+    wx, wy, wz = c3 * wx + s3 * wz, c3 * wz - s3 * wx, dth3 - wy
+    tx, ty, tz = -wx, wz, -wy  # t = -Rx90 omega_3
+    dth6 = (c4 * tx + s4 * ty) / s5
+    return dth0, dth1, 1.0, dth3, tz + c5 * dth6, s4 * tx - c4 * ty, dth6
+
+
+_Point = tuple[float, float, list[float], _Angles]
+"""A point of the fast path's J2 search: (cost [rad^2], J2 [rad], q (7,) within the limits
+[rad], its slopes dq/dJ2 (7,) along the branch, :func:`_joint_slopes`)."""
 
 
 def _newton_step(
-    pa: tuple[float, float, list[float]],
-    pb: tuple[float, float, list[float]],
-    pc: tuple[float, float, list[float]],
-    qc: list[float],
-    w: list[float],
+    p: _Point, other: _Point | None, qc: list[float], w: list[float]
 ) -> tuple[float, float]:
-    """A Newton step for the distance along a branch, from three points on it.
+    """A Newton step for the distance f = sum w_j (q_j - qc_j)^2 along a branch from the point p.
 
-    pa, pb, pc: three points (cost, J2 [rad], q (7,)) on one branch, pa the closest. Each
-    joint's path q_j(J2) is interpolated by the parabola through them (divided differences)
-    and f = sum w_j (q_j - qc_j)^2 of that model gets one Newton step from pts[0]: slower to
-    compute than the parabola through the three costs, but not fooled where the cost is far
-    from quadratic over the points' spread. Returns the step's J2 [rad] and h = f''/2 [1].
+    f'(p) is exact (the slopes at p); f''/2 = sum w_j (q_j'^2 + (q_j - qc_j) q_j'') takes q_j''
+    at p from the cubic Hermite interpolant of the joint path through p and other (values and
+    slopes at both, so q_j'' is accurate to the square of their spacing), or drops that term
+    (Gauss-Newton: the joint paths taken as their tangents) when there is no other point yet.
+    Returns the step's J2 [rad] (NaN when the model is not convex) and h = f''/2 [1].
     """
-    (_, a, qa), (_, b, qb), (_, c, qq) = pa, pb, pc
-    iab, ibc, iac, ab = 1.0 / (b - a), 1.0 / (c - b), 1.0 / (c - a), a - b
+    _, a, qa, ma = p
     g = h = 0.0
-    for j in range(7):  # (an index loop, as in _gauss_newton_step)
-        va, vb = qa[j], qb[j]
-        s1 = (vb - va) * iab
-        s2 = ((qq[j] - vb) * ibc - s1) * iac
-        r = va - qc[j]
-        dr = s1 + s2 * ab  # the model's slope at a
-        wj = w[j]
-        g += wj * r * dr
-        h += wj * (dr * dr + 2.0 * r * s2)
+    if other is None:
+        for j in range(7):  # (an index loop: zip over four lists costs more than the arithmetic)
+            wm = w[j] * ma[j]
+            g += wm * (qa[j] - qc[j])
+            h += wm * ma[j]
+    else:
+        _, b, qb, mb = other
+        ih = 1.0 / (b - a)
+        for j in range(7):
+            m, r = ma[j], qa[j] - qc[j]
+            curvature = 2.0 * ih * (3.0 * ih * (qb[j] - qa[j]) - 2.0 * m - mb[j])  # q_j''(a)
+            wj = w[j]
+            g += wj * r * m
+            h += wj * (m * m + r * curvature)
     return (a - g / h if h > 0.0 else math.nan), h
 
 
 def _branch_search(
     ctx: _Search, branch: _Branch, x0: float, f0: float, q0: list[float]
 ) -> _BranchMinimum | None:
-    """The closest solution along one branch near J2 = x0, by a Gauss-Newton step and then
-    Newton steps on the joint paths.
+    """The closest solution along one branch near J2 = x0, by Newton steps on the joint paths
+    with their analytic slopes (:func:`_joint_slopes`).
 
-    Starts from x0 [rad] (cost f0, solution q0) and x0 + FAST_STEP (- at the upper J2 limit),
-    steps from these two by :func:`_gauss_newton_step`, then by :func:`_newton_step` from the
-    three closest points so far (rather than to the vertex of the parabola through their
-    costs, which the spread of the first three points misleads: on the benchmark's targets
-    that took 4.2 evaluations a search, these 3.8), until a step would gain less than
-    FAST_FTOL. Steps are clipped into the known within-limit J2 interval:
-    the J2 limits, narrowed where a point broke another joint's limit and
-    :func:`_limit_crossing` located the crossing (which then counts as a point), so a minimum
-    on a joint limit is found as well (a probe FAST_PROBE inside tells it from one inside).
+    Starts from x0 [rad] (cost f0, solution q0) with a Gauss-Newton step, then Newton steps
+    (:func:`_newton_step`) from the closest point so far, its second derivative from the
+    cubic Hermite interpolants through it and the last other point (the Gauss-Newton step
+    again where that model is not convex, next to a fold), until a step would gain
+    less than FAST_FTOL (the slope is exact at the point, so the test needs no probe next to
+    it): on the benchmark's targets 2.2 evaluations after x0, against 3.7 for the former
+    search from two points by their values alone. Steps are clipped into the known
+    within-limit J2 interval: the J2 limits, narrowed where a point broke another joint's
+    limit and :func:`_limit_crossing` located the crossing (which then counts as a point), so
+    a minimum on a joint limit is found as well: there the clipped step is 0, the exact slope
+    pointing out of the interval. A step that lands beyond the branch's end (a fold) is
+    halved, FAST_FOLD_HALVINGS times at most.
     Returns the closest point, or None when the minimum is not one this search can trust:
-    the branch ends (a fold), the model is not convex, a step exceeds FAST_MAX_STEP or makes
-    no progress, or FAST_ITERATIONS steps do not converge. The sweep handles those.
+    the branch ends (a fold) at each halving, no model is convex, a step exceeds
+    FAST_MAX_STEP or fails to get closer twice in a row, or FAST_ITERATIONS steps do not
+    converge. The sweep handles those.
     """
     tgt, geo, lower, upper, qc, w, lo, hi = ctx
     lo2, hi2 = lower[2], upper[2]
-    if hi2 - lo2 < 2.0 * FAST_STEP:
+    m0 = _self_motion(tgt, geo, q0)
+    if m0 is None:
         return None
-    x = x0 + FAST_STEP if x0 + FAST_STEP <= hi2 else x0 - FAST_STEP
-    pts = [(f0, x0, q0)]  # the three closest points: (cost, J2, q), pts[0] the closest
+    best: _Point = (f0, x0, q0, m0)
+    other: _Point | None = None
     seen_from = seen_to = x0
-    for n_steps in range(FAST_ITERATIONS + 1):
-        if n_steps:
-            pts.sort()  # by cost
-            if len(pts) == 2:
-                p0, p1 = pts
-                a = p0[1]
-                x_step, h = _gauss_newton_step(a, p0[2], p1[1], p1[2], qc, w)
-                gap = abs(p1[1] - a)  # how local the model is
-            else:
-                del pts[3:]
-                p0, p1, p2 = pts
-                a = p0[1]
-                x_step, h = _newton_step(p0, p1, p2, qc, w)
-                gap = min(abs(p1[1] - a), abs(p2[1] - a))
-            if not h > 0.0:
-                return None
-            x = lo2 if x_step < lo2 else (hi2 if x_step > hi2 else x_step)
-            step = abs(x - a)
-            if x == a and gap > 2.0 * FAST_PROBE:
-                # The step leaves the J2 interval at its closest point, which is on a bound:
-                # a minimum on the bound only if the cost rises into the interval, which a
-                # probe FAST_PROBE inside shows (the other points may be too far off to tell).
-                x = a + FAST_PROBE if a == lo2 else a - FAST_PROBE
-            elif h * step * step < FAST_FTOL:  # the predicted gain, or less
-                if gap <= FAST_STEP:
-                    return _BranchMinimum(
-                        p0[0], a, p0[2], h, n_steps + 1, lo2, hi2, seen_from, seen_to
-                    )
-                # a model from far points may misjudge the gain: probe next to the closest
-                x = a + math.copysign(max(step, FAST_PROBE), x_step - a)
-                if not lo2 <= x <= hi2:
-                    x = 2.0 * a - x
-            elif step > FAST_MAX_STEP or x == pts[1][1] or x == pts[-1][1]:
-                return None
-        q = _branch_angles(tgt, geo, x, branch)
-        if q is None:  # the branch ends (a fold)
+    misses = 0
+    for n_points in range(1, FAST_ITERATIONS + 1):
+        x_step, h = _newton_step(best, other, qc, w)
+        if not h > 0.0 and other is not None:  # next to a fold: the Gauss-Newton step
+            x_step, h = _newton_step(best, None, qc, w)
+        if not h > 0.0:
             return None
+        a = best[1]
+        x = lo2 if x_step < lo2 else (hi2 if x_step > hi2 else x_step)
+        step = abs(x - a)
+        if h * step * step < FAST_FTOL:  # the predicted gain, or less
+            return _BranchMinimum(
+                best[0], a, best[2], h, n_points, lo2, hi2, seen_from, seen_to
+            )
+        if step > FAST_MAX_STEP or (other is not None and x == other[1]):
+            return None
+        evaluated = _branch_point(tgt, geo, x, branch, True)
+        for _ in range(FAST_FOLD_HALVINGS):
+            if evaluated is not None:
+                break
+            x = 0.5 * (a + x)  # the branch ends (a fold) before x: step half as far
+            evaluated = _branch_point(tgt, geo, x, branch, True)
+        if evaluated is None:
+            return None
+        q, m = evaluated
         if x < seen_from:
             seen_from = x
         elif x > seen_to:
             seen_to = x
         sol = _within_limits(q, lo, hi, qc, w)
-        if sol is not None:
-            point = (sol[0], x, sol[1])
-        else:  # a joint leaves its limits: the crossing from the nearest point bounds J2
-            near = min(pts, key=lambda p: abs(p[1] - x))[1]
-            crossing = _limit_crossing(ctx, branch, near, x, q)
-            if crossing is None or any(crossing[1] == p[1] for p in pts):
+        if sol is None:  # a joint leaves its limits: the crossing from the closest point bounds J2
+            crossing = _limit_crossing(ctx, branch, a, x, q)
+            if crossing is None or crossing[1] == a:
                 return None
-            point = crossing
-            if x > near:
-                hi2 = crossing[1]
+            f, x, q_in = crossing
+            if x > a:
+                hi2 = x
             else:
-                lo2 = crossing[1]
-        if len(pts) == 3 and not point[0] < pts[2][0]:  # no progress
+                lo2 = x
+            m = _self_motion(tgt, geo, q_in)
+        else:
+            f, q_in = sol
+        if m is None:
             return None
-        pts.append(point)
+        point: _Point = (f, x, q_in, m)
+        if f < best[0]:
+            best, other, misses = point, best, 0
+        else:
+            other, misses = point, misses + 1
+            if misses == 2:  # no progress
+                return None
     return None
 
 
@@ -1538,6 +1639,7 @@ def _nearest_feasible(
     ctx: _Search,
     flip: bool,
     x0: float,
+    elbows: tuple[float, ...] = _BOTH_ELBOWS,
 ) -> tuple[float, list[float], _Branch] | None:
     """The closest solution (:func:`_best_at`) at the coarse-grid J2 sample nearest to x0
     [rad] that has one within the limits, trying the FAST_START_SAMPLES samples nearest x0 in
@@ -1560,10 +1662,72 @@ def _nearest_feasible(
             i, right = right, right + 1
         else:
             return None
-        found = _best_at(samples[i], ctx, flip)
+        found = _best_at(samples[i], ctx, flip, math.inf, elbows)
         if found is not None:
             return found
     return None
+
+
+def _elbow_range(
+    geo: _ArmGeometry, lo2: float, hi2: float
+) -> tuple[float, float, float, float, float, float]:
+    """The ranges over J2 in [lo2, hi2] [rad] (DH angle space) of the elbow equation's parts
+    that do not depend on the target (module docstring, step 1): (cos th2 min, max [1], phase
+    atan2(alpha, beta) min, max [rad], hypot(alpha, beta) min, max [m^2]), for
+    :func:`_elbow_signs`. alpha = e3_alpha cos th2 - e3_alpha0 is monotone in cos th2, the
+    phase in alpha (beta > 0), the hypotenuse least where alpha = 0."""
+    th_lo, th_hi = lo2 + geo.offsets[2], hi2 + geo.offsets[2]
+    c_ends = (math.cos(th_lo), math.cos(th_hi))
+    c2_lo, c2_hi = min(c_ends), max(c_ends)
+    if math.floor(th_hi / _TWO_PI) * _TWO_PI >= th_lo:  # holds a multiple of 2 pi
+        c2_hi = 1.0
+    if math.floor((th_hi - math.pi) / _TWO_PI) * _TWO_PI + math.pi >= th_lo:  # pi + 2 k pi
+        c2_lo = -1.0
+    al = sorted((geo.e3_alpha * c2_lo - geo.e3_alpha0, geo.e3_alpha * c2_hi - geo.e3_alpha0))
+    beta = geo.e3_beta
+    h_ends = (math.hypot(al[0], beta), math.hypot(al[1], beta))
+    h_lo = beta if al[0] <= 0.0 <= al[1] else min(h_ends)
+    return (
+        c2_lo, c2_hi, math.atan2(al[0], beta), math.atan2(al[1], beta), h_lo, max(h_ends)
+    )
+
+
+_ELBOW_EPS = 1e-9
+"""Widening [rad] of the J3 range of :func:`_elbow_signs`, for rounding."""
+
+
+def _elbow_signs(
+    tgt: _Target, geo: _ArmGeometry, elbow: tuple[float, float, float, float, float, float],
+    lo3: float, hi3: float,
+) -> tuple[float, ...]:
+    """The J3 arccos signs (of 1.0, -1.0) whose J3 solution can lie within [lo3, hi3] (the J3
+    limits widened by _LIMIT_TOL [rad]) at some J2 of the profile's range: an interval bound
+    over that whole range drops a sign (for the A2 arm, the -1 solution is outside the elbow's
+    limits unless the elbow is almost straight).
+
+    elbow: the profile's :func:`_elbow_range`. The right-hand side over the elbow's
+    hypotenuse, x3 = (k3 - e3_gamma cos th2) / hypot(alpha, beta), ranges between the bounds
+    of its numerator (linear in cos th2) over those of the hypotenuse, so each J3 solution
+    th3 = phase +- arccos(x3) within a range of the phase plus or minus one of arccos(x3).
+    """
+    c2_lo, c2_hi, ph_lo, ph_hi, h_lo, h_hi = elbow
+    e3g, off3 = geo.e3_gamma, geo.offsets[3]
+    n_a, n_b = tgt.k3 - e3g * c2_lo, tgt.k3 - e3g * c2_hi
+    n_lo, n_hi = (n_a, n_b) if n_a <= n_b else (n_b, n_a)
+    x3_lo = n_lo / (h_hi if n_lo >= 0.0 else h_lo)
+    x3_hi = n_hi / (h_lo if n_hi >= 0.0 else h_hi)
+    if x3_hi < -1.0 or x3_lo > 1.0:  # the wrist centre is out of reach at every J2
+        return ()
+    acos_lo, acos_hi = math.acos(min(x3_hi, 1.0)), math.acos(max(x3_lo, -1.0))
+    signs = []
+    eps = _ELBOW_EPS
+    for sign3, t_lo, t_hi in (
+        (1.0, ph_lo + acos_lo, ph_hi + acos_hi), (-1.0, ph_lo - acos_hi, ph_hi - acos_lo)
+    ):
+        v_lo = lo3 + (t_lo - off3 - eps - lo3) % _TWO_PI  # J3 over [v_lo, v_hi], wrapped
+        if v_lo <= hi3 or v_lo + (t_hi - t_lo) + 2.0 * eps >= lo3 + _TWO_PI:
+            signs.append(sign3)
+    return tuple(signs)
 
 
 class _Profile(NamedTuple):
@@ -1576,6 +1740,7 @@ class _Profile(NamedTuple):
     hi: tuple[float, ...]
     flip: bool  # whether the flipped wrist can be within the limits (_needs_flip)
     grid: tuple[tuple[float, ...], tuple[_Sample, ...]]  # the coarse J2 grid (_grid_samples)
+    elbow: tuple[float, float, float, float, float, float]  # _elbow_range of the J2 limits
 
 
 _PROFILES: dict[tuple[object, ...], _Profile] = {}
@@ -1596,6 +1761,7 @@ def _profile(side: Side, geo: _ArmGeometry, limits: JointLimits, free_samples: i
             lower, upper,
             tuple(v - _LIMIT_TOL for v in lower), tuple(v + _LIMIT_TOL for v in upper),
             _needs_flip(dh), _grid_samples(side, lower[2], upper[2], free_samples),
+            _elbow_range(geo, lower[2], upper[2]),
         )
         if len(_PROFILES) >= _PROFILES_MAX:
             _PROFILES.clear()
@@ -1628,8 +1794,9 @@ def _solve_fast(
     1. The closest within-limit solution at J2 = the current J2 (clipped into its limits),
        all branches (:func:`_best_at`); if there is none, at the nearest coarse-grid J2 that
        has one (:func:`_nearest_feasible`, FAST_START_SAMPLES samples at most).
-    2. The closest solution along its branch from there (:func:`_branch_search`): a minimum
-       inside the J2 interval the branch stays within the limits, or on its end (cost f*).
+    2. The closest solution along its branch from there (:func:`_branch_search`, Newton
+       steps with the joint paths' analytic slopes): a minimum inside the J2 interval the
+       branch stays within the limits, or on its end (cost f*).
     3. The check that no grid candidate is closer (:func:`_other_branch_closer`): the other
        branches at every sample of the sweep's coarse J2 grid that could beat f*, and the
        branch followed beyond a joint limit the search met or, when that J2 window is wider
@@ -1645,9 +1812,10 @@ def _solve_fast(
     lower, upper, flip, grid = prof.lower, prof.upper, prof.flip, prof.grid
     x0 = min(max(qc[2], lower[2]), upper[2])
     ctx = _Search(tgt, geo, lower, upper, qc, w, prof.lo, prof.hi)
-    start = _best_at(_sample(x0, geo), ctx, flip)
+    elbows = _elbow_signs(tgt, geo, prof.elbow, prof.lo[3], prof.hi[3])
+    start = _best_at(_sample(x0, geo), ctx, flip, math.inf, elbows)
     if start is None:  # nothing within the limits at the current J2: the nearest grid J2
-        start = _nearest_feasible(grid, ctx, flip, x0)
+        start = _nearest_feasible(grid, ctx, flip, x0, elbows)
         if start is None:
             return None
         x0 = start[1][2]
@@ -1671,7 +1839,7 @@ def _solve_fast(
     skip_from, skip_to = found.q2_from, found.q2_to
     if w[2] * trust * trust < f_best:
         skip_from, skip_to = max(skip_from, found.seen_from), min(skip_to, found.seen_to)
-    if _other_branch_closer(grid, ctx, flip, branch, f_best, skip_from, skip_to):
+    if _other_branch_closer(grid, ctx, flip, branch, f_best, skip_from, skip_to, elbows):
         return None
     dp, dr = _fk_error(q_best, geo, rows)
     if dp <= POSITION_TOLERANCE and dr <= ORIENTATION_TOLERANCE:
