@@ -255,3 +255,37 @@ def test_catalog_database_is_built_once_per_catalog(monkeypatch) -> None:
     monkeypatch.setattr(cat, "CATALOG", smaller)
     b = ModelDatabase.from_catalog()
     assert b is not a and "tape" not in b.names and "tape" in a.names
+
+
+def test_seen_footprint_of_closed_and_open_objects() -> None:
+    """A can is seen about as wide as its footprint; a bowl, open and thin-rimmed, 2-3 cm less."""
+    from cograsp.grasping.catalog import CATALOG
+    from cograsp.perception.recognition import footprint_extent, seen_extents
+
+    can = seen_extents(CAN, yaw_period=0.0)
+    assert can.shape == (3, 2)  # one azimuth per elevation for a symmetric object
+    np.testing.assert_allclose(can, 0.066, atol=0.008)
+    bowl = CATALOG["bowl"]
+    full = footprint_extent(sample_spec_surface(bowl)[0][:, :2])
+    seen = seen_extents(bowl, yaw_period=0.0)
+    assert np.all(full - seen > 0.015) and np.all(full - seen < 0.035)
+
+
+def test_bowl_is_identified_among_the_known_objects(database: ModelDatabase) -> None:
+    """With the catalog's bowl in the database, bowls are found within 5 mm, and no unknown
+    shape or other known object is taken for one."""
+    from cograsp.grasping.catalog import CATALOG
+
+    bowl = CATALOG["bowl"]
+    with_bowl = ModelDatabase(tuple(database.models) + (ModelDatabase.from_specs([bowl])["bowl"],))
+    rng = np.random.default_rng(6)
+    for spec in (bowl, bowl, bowl, *KNOWN, *UNKNOWN):
+        x, y = rng.uniform(-0.2, 0.2), rng.uniform(-0.25, 0.25)
+        match = recognise(
+            visible_cluster(spec, x, y, rng.uniform(-3.2, 3.2), rng), with_bowl, CAMERA
+        )
+        if spec is bowl:
+            assert match is not None and match.name == "bowl"
+            assert math.hypot(match.p_table_object[0] - x, match.p_table_object[1] - y) < 0.005
+        else:
+            assert match is None or match.name != "bowl"

@@ -69,3 +69,16 @@ def test_can_is_recognised_with_the_hand_right_next_to_it(calibration) -> None:
         assert perceiver.last is not None and perceiver.last.n_removed > 1000
         perceiver.self_filter_enabled = False
         assert "can" not in [o.name for o in perceiver.find_objects()]
+
+
+@pytest.mark.parametrize(("x", "y", "yaw"), [(0.45, -0.16, 0.0), (0.40, 0.15, 1.0)])
+def test_bowl_is_recognised_with_its_pose(calibration, x: float, y: float, yaw: float) -> None:
+    """A bowl, seen 2-3 cm narrower than its rim, is found within 5 mm (not its thin wall's
+    inside-out fit, 6-7 mm toward the camera)."""
+    world = World(WorldConfig(objects=(ObjectPlacement("bowl", x, y, yaw),)))
+    p_true, _ = world.object_pose("obj_bowl")
+    with SimTablePerception(world, calibration.T_base_camera, rng=0) as perceiver:
+        objects = perceiver.find_objects()
+    assert [o.name for o in objects] == ["bowl"]
+    assert np.linalg.norm((objects[0].p_base_object - p_true)[:2]) < 0.005
+    assert not objects[0].yaw_defined  # a round bowl has no yaw

@@ -47,9 +47,11 @@ from cograsp.perception.recognition import (
     ModelDatabase,
     ObjectModel,
     RecognitionConfig,
+    SeenViews,
     recognise,
     recognise_all,
     sample_spec_surface,
+    seen_extents,
 )
 
 __all__ = [
@@ -69,6 +71,7 @@ __all__ = [
     "RansacConfig",
     "RecognisedObject",
     "RecognitionConfig",
+    "SeenViews",
     "StageTimings",
     "T_mjcamera_camera",
     "TableBounds",
@@ -85,6 +88,7 @@ __all__ = [
     "recognise",
     "recognise_all",
     "sample_spec_surface",
+    "seen_extents",
     "table_frame",
     "to_table",
 ]

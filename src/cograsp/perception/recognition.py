@@ -14,7 +14,13 @@ help telling objects apart, which a flat footprint cannot. The error runs from c
 model only, as eq. 2.17 does, so the unseen back of the object costs nothing; instead of a
 full two-sided error, a *coverage* check asks that most of the model surface the camera should
 see at the found pose (normals facing the camera, above the height cut) has cluster points
-near it. This rejects a small unknown object that fits inside a large model.
+near it. This rejects a small unknown object that fits inside a large model. The size gate
+before ICP compares a cluster's footprint widths with those a depth camera at the table
+Kinect's viewpoints sees of each model (:func:`seen_extents`), not the model's full
+footprint: an open object (a bowl) shows the inside of its far wall and loses its thin rim,
+and is seen ~3 cm narrower than its rim. A thin wall also fits its cluster inside out (shifted
+by the wall's thickness, the points on samples facing away from the camera); such a fit is
+redone against the samples facing the camera only.
 
 Search. Per model, ICP starts from several yaws (one per ``yaw_step`` within the model's
 symmetry period), each placed so that the model's expected visible centroid lands on the
@@ -49,6 +55,7 @@ from scipy.spatial import cKDTree
 
 from cograsp.errors import CograspError, ConfigError, UnknownName
 from cograsp.perception.clusters import Cluster
+from cograsp.perception.depth_camera import DepthCameraSpec, deproject, incidence_cosine
 
 __all__ = [
     "Match",
@@ -57,10 +64,12 @@ __all__ = [
     "ObjectSpecLike",
     "PartLike",
     "RecognitionConfig",
+    "SeenViews",
     "recognise",
     "recognise_all",
     "footprint_extent",
     "sample_spec_surface",
+    "seen_extents",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -89,6 +98,9 @@ NEIGHBOURS = 17
 # Models sit this far apart [m] in the all-models k-d tree, so that one query serves points of
 # hypotheses against different models (a cluster point is never that far from its model).
 MODEL_SEPARATION_M = 100.0
+# A fit whose matched samples face away from the camera for more than this fraction of the
+# points is inside out (a right fit has a few %, at the silhouette; a bowl's inside-out ~75 %).
+INSIDE_OUT_FRACTION = 0.5
 PART_KINDS = ("box", "cylinder", "sphere", "capsule", "ellipsoid")
 
 
@@ -297,9 +309,11 @@ def footprint_extent(xy: FloatArray, trim: float = 0.0) -> FloatArray:
     xy: (N, 2) [m]. trim: fraction of the points ignored at each end of each direction (a
     robust width for noisy clusters). Invariant to rotation and translation, to within the
     direction step (widths are under-estimated by at most 1 - cos(pi / 32) = 0.5 %), also for
-    square and round footprints, whose principal axes are undefined. For an upright object seen
-    from above its cluster's widths are its footprint's (the top and the visible sides project
-    inside the footprint and span it), which makes a cheap gate before ICP.
+    square and round footprints, whose principal axes are undefined. For a closed upright object
+    seen from above its cluster's widths are about its footprint's (the top and the visible
+    sides project inside the footprint and span it), but not for an open one (a bowl shows the
+    inside of its far wall): the gate before ICP compares a cluster with what the camera sees
+    of each model (:func:`seen_extents`).
     """
     angles = np.arange(EXTENT_DIRECTIONS) * (np.pi / EXTENT_DIRECTIONS)
     xy = np.asarray(xy, dtype=np.float64)
@@ -317,6 +331,120 @@ def footprint_extent(xy: FloatArray, trim: float = 0.0) -> FloatArray:
 
         widths = (quantile(1.0 - trim) - quantile(trim)) / (1.0 - 2.0 * trim)  # unbiased, uniform
     return np.array([widths.max(), widths.min()])
+
+
+@dataclass(frozen=True)
+class SeenViews:
+    """The viewpoints from which a model's *seen* footprint is measured (:func:`seen_extents`).
+
+    A cluster holds what the table Kinect sees of an object, not its whole surface: the top,
+    the near side and, into an open object, the inside of the far wall; thin features such as
+    a bowl's 6 mm rim are lost, because the depth steps around them make the returns grazing
+    (:func:`cograsp.perception.depth_camera.add_kinect_noise`). For a closed upright object
+    (can, bottle, tape, box) the seen widths are the footprint's, to a few mm; a bowl, whose
+    wall leans out and whose rim is thin, is seen ~3 cm narrower than its rim.
+
+    distance_m: camera to the object's mid-height [m]. elevations_deg: camera elevations above
+    the table [deg]. azimuths: camera directions per yaw symmetry period (one for a
+    rotationally symmetric object). spacing_m: surface sample spacing of the rendering [m],
+    below a pixel's footprint at ``distance_m``. min_height_m: the table cut [m]
+    (:attr:`RecognitionConfig.min_height_m`). camera: intrinsics and incidence cut.
+    """
+
+    # the table Kinect, 0.95 m from the workspace centre and 0.55 m above the table
+    # (models/meka/scene_tabletop.xml), sees objects at 0.6-1.0 m from 29-42 deg up; the
+    # tests' cameras look from 35-53 deg
+    distance_m: float = 0.95
+    elevations_deg: tuple[float, ...] = (30.0, 40.0, 50.0)
+    azimuths: int = 4
+    spacing_m: float = 0.001
+    min_height_m: float = 0.015
+    camera: DepthCameraSpec = field(default_factory=DepthCameraSpec)
+
+    def __post_init__(self) -> None:
+        if self.distance_m <= 0 or self.spacing_m <= 0 or self.azimuths < 1:
+            raise ConfigError("distance_m and spacing_m must be > 0 and azimuths >= 1")
+        if not self.elevations_deg or not all(0 < e < 90 for e in self.elevations_deg):
+            raise ConfigError(f"elevations_deg must be in (0, 90), got {self.elevations_deg}")
+
+
+def _render_seen(
+    points: FloatArray,
+    normals: FloatArray,
+    eye: FloatArray,
+    target: FloatArray,
+    camera: DepthCameraSpec,
+) -> FloatArray:
+    """The points (P, 3) [m] a depth camera at ``eye`` looking at ``target`` returns of a
+    surface sampled by ``points``, ``normals`` (M, 3), all in one frame (z up).
+
+    A z-buffer of the samples, each splatted to its pixel with the depth of its tangent plane
+    at the pixel's ray (exact for faces, so the depth gradients are clean), then the camera's
+    incidence cut on those gradients (:func:`incidence_cosine`: it drops grazing surfaces and
+    the pixels at depth steps, as on the real frames), deprojected back into the frame.
+    """
+    z_axis = (target - eye) / np.linalg.norm(target - eye)
+    x_axis = np.cross(z_axis, [0.0, 0.0, 1.0])
+    x_axis /= np.linalg.norm(x_axis)
+    R = np.column_stack((x_axis, np.cross(z_axis, x_axis), z_axis))  # optical camera -> frame
+    p, n = (points - eye) @ R, normals @ R
+    front = (p[:, 2] > 1e-3) & (np.einsum("ij,ij->i", p, n) < 0.0)  # facing the camera
+    p, n = p[front], n[front]
+    u = np.rint(camera.fx * p[:, 0] / p[:, 2] + camera.cx).astype(np.intp)
+    v = np.rint(camera.fy * p[:, 1] / p[:, 2] + camera.cy).astype(np.intp)
+    inside = (u >= 0) & (u < camera.width) & (v >= 0) & (v < camera.height)
+    p, n, u, v = p[inside], n[inside], u[inside], v[inside]
+    ray = np.column_stack(
+        ((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, np.ones(len(u)))
+    )
+    ray_n = np.einsum("ij,ij->i", ray, n)
+    plane = np.abs(ray_n) > 0.05 * np.linalg.norm(ray, axis=1)  # else: the sample's own depth
+    depth_at_ray = np.where(
+        plane, np.einsum("ij,ij->i", p, n) / np.where(plane, ray_n, 1.0), p[:, 2]
+    )
+    depth = np.full(camera.height * camera.width, np.inf)
+    np.minimum.at(depth, v * camera.width + u, depth_at_ray)
+    depth = np.where(np.isfinite(depth), depth, 0.0).reshape(camera.height, camera.width)
+    cos_min = math.cos(math.radians(camera.max_incidence_deg))
+    seen = np.where(incidence_cosine(depth, camera) >= cos_min, depth, 0.0)
+    return deproject(seen, camera) @ R.T + eye
+
+
+def seen_extents(
+    spec: ObjectSpecLike, yaw_period: float = 2 * math.pi, views: SeenViews | None = None
+) -> FloatArray:
+    """(V, 2) [m] the largest and smallest footprint width of what a depth camera sees of an
+    object (above the table cut) from each of V viewpoints (:class:`SeenViews`): the widths
+    a cluster of it has (:func:`footprint_extent`, with the clusters' trim).
+
+    yaw_period: [rad] the object's yaw symmetry (0: rotationally symmetric, one azimuth).
+    """
+    views = views or SeenViews()
+    points, normals = sample_spec_surface(spec, views.spacing_m)
+    target = np.array([0.0, 0.0, spec.height / 2])
+    n_az = 1 if yaw_period <= 0.0 else views.azimuths
+    period = yaw_period if yaw_period > 0.0 else 2 * math.pi
+    extents = []
+    for elevation in np.radians(views.elevations_deg):
+        for azimuth in np.arange(n_az) * (period / n_az):
+            direction = np.array(
+                [
+                    math.cos(elevation) * math.cos(azimuth),
+                    math.cos(elevation) * math.sin(azimuth),
+                    math.sin(elevation),
+                ]
+            )
+            seen = _render_seen(
+                points, normals, target + views.distance_m * direction, target, views.camera
+            )
+            seen = seen[seen[:, 2] > views.min_height_m]
+            if len(seen) < 3:
+                raise ConfigError(
+                    f"object {spec.name!r} shows fewer than 3 points above the table cut "
+                    f"{views.min_height_m} m from {math.degrees(elevation):.0f} deg: too flat"
+                )
+            extents.append(footprint_extent(seen[:, :2], trim=EXTENT_TRIM))
+    return np.array(extents)
 
 
 def _yaw_period(points: FloatArray, tol: float) -> float:
@@ -344,7 +472,9 @@ class ObjectModel:
     points, normals: (M, 3) [m], unit. height: [m] top above the table. yaw_period: [rad], 0 for
     a rotationally symmetric object (yaw undefined). radius: [m] largest xy distance from the
     object's z axis. spacing_m: [m] distance between neighbouring samples. extent: (2,) [m]
-    largest and smallest footprint width (:func:`footprint_extent`).
+    largest and smallest footprint width (:func:`footprint_extent`). seen_extent: (V, 2) [m]
+    the same of what the table camera sees of it from V viewpoints (:func:`seen_extents`):
+    what a cluster's widths are compared with.
     """
 
     name: str
@@ -355,6 +485,7 @@ class ObjectModel:
     radius: float
     spacing_m: float
     extent: FloatArray
+    seen_extent: FloatArray
     _tree: cKDTree = field(repr=False)
     _edge_dir: FloatArray = field(repr=False)
     _neighbours: NDArray[np.int32] = field(repr=False)
@@ -370,8 +501,14 @@ class ObjectModel:
         object.__setattr__(self, "_grid_strides", np.array([shape[1] * shape[2], shape[2], 1]))
 
     @classmethod
-    def from_spec(cls, spec: ObjectSpecLike, spacing_m: float = DEFAULT_SPACING_M) -> ObjectModel:
-        """Sample the spec's surface and precompute the closest-point structures."""
+    def from_spec(
+        cls,
+        spec: ObjectSpecLike,
+        spacing_m: float = DEFAULT_SPACING_M,
+        views: SeenViews | None = None,
+    ) -> ObjectModel:
+        """Sample the spec's surface, precompute the closest-point structures, and measure
+        its seen footprint from the table camera's ``views`` (:func:`seen_extents`)."""
         points, normals = sample_spec_surface(spec, spacing_m)
         origin = points.min(axis=0) - GRID_MARGIN_M
         shape = np.ceil((points.max(axis=0) + GRID_MARGIN_M - origin) / GRID_CELL_M).astype(int) + 1
@@ -396,15 +533,17 @@ class ObjectModel:
                 (neighbours, np.repeat(neighbours[:, :1], NEIGHBOURS - k, axis=1)), axis=1
             )
             reach = np.full(len(points), np.inf)
+        yaw_period = _yaw_period(points, tol=spacing_m)
         return cls(
             name=spec.name,
             height=float(spec.height),
             points=points,
             normals=normals,
-            yaw_period=_yaw_period(points, tol=spacing_m),
+            yaw_period=yaw_period,
             radius=float(np.linalg.norm(points[:, :2], axis=1).max()),
             spacing_m=spacing_m,
             extent=footprint_extent(points[:, :2]),
+            seen_extent=seen_extents(spec, yaw_period, views),
             _tree=tree,
             _edge_dir=_crease_directions(points, normals, tree, spacing_m),
             _neighbours=neighbours.astype(np.int32),
@@ -461,9 +600,10 @@ class _PackedModels:
     reach: (S,) [m] distance to the last of them. grid: (G,) global sample indices (int32,
     as neighbours: half the memory of intp, and the lookups are cache-bound).
     grid_offset, point_offset: (n,). grid_origin: (n, 3) [m]. grid_top, grid_strides: (n, 3)
-    last cell index and raveling stride per axis. spacing, height: (n,) [m]. extent: (n, 2)
-    [m]. radius: (n,) [m] largest distance from the z axis. yaw_period: (n,) [rad], 0 for a
-    rotationally symmetric model. tree: a k-d tree of all samples, model j's shifted by j
+    last cell index and raveling stride per axis. spacing, height: (n,) [m]. seen_lo, seen_hi:
+    (n, 2) [m] the smallest and largest seen footprint widths over the views. radius: (n,)
+    [m] largest distance from the z axis. yaw_period: (n,) [rad], 0 for a rotationally
+    symmetric model. tree: a k-d tree of all samples, model j's shifted by j
     MODEL_SEPARATION_M along x.
     coverage_samples: per model, the global indices of a fixed subsample of about
     COVERAGE_SAMPLES samples (every k-th) on which coverage is measured.
@@ -488,7 +628,8 @@ class _PackedModels:
     grid_strides: NDArray[np.intp]
     spacing: FloatArray
     height: FloatArray
-    extent: FloatArray
+    seen_lo: FloatArray
+    seen_hi: FloatArray
     radius: FloatArray
     yaw_period: FloatArray
     tree: cKDTree
@@ -536,7 +677,8 @@ class _PackedModels:
             grid_strides=np.array([m._grid_strides for m in models], dtype=np.intp).reshape(-1, 3),
             spacing=np.array([m.spacing_m for m in models]),
             height=np.array([m.height for m in models]),
-            extent=np.array([m.extent for m in models]).reshape(-1, 2),
+            seen_lo=np.array([m.seen_extent.min(axis=0) for m in models]).reshape(-1, 2),
+            seen_hi=np.array([m.seen_extent.max(axis=0) for m in models]).reshape(-1, 2),
             radius=np.array([m.radius for m in models]),
             yaw_period=np.array([m.yaw_period for m in models]),
             tree=cKDTree(
@@ -631,10 +773,12 @@ class ModelDatabase:
         cls,
         specs: Iterable[ObjectSpecLike] | Mapping[str, ObjectSpecLike],
         spacing_m: float = DEFAULT_SPACING_M,
+        views: SeenViews | None = None,
     ) -> ModelDatabase:
-        """Models of catalog specs (an iterable of specs, or a ``{name: spec}`` mapping)."""
+        """Models of catalog specs (an iterable of specs, or a ``{name: spec}`` mapping);
+        ``views``: where the table camera sees them from (:class:`SeenViews`)."""
         values = specs.values() if isinstance(specs, Mapping) else specs
-        return cls(tuple(ObjectModel.from_spec(s, spacing_m) for s in values))
+        return cls(tuple(ObjectModel.from_spec(s, spacing_m, views) for s in values))
 
     @classmethod
     def from_catalog(cls, spacing_m: float = DEFAULT_SPACING_M) -> ModelDatabase:
@@ -689,7 +833,8 @@ class RecognitionConfig:
     min_coverage: fraction of the expected-visible model surface that must have cluster points
         within ``coverage_tol_m``.
     height_tol_m: |cluster top - model height| allowed [m] (noise, quantisation, occlusion).
-    extent_tol_m: |cluster - model| largest and smallest footprint width allowed [m].
+    extent_tol_m: |cluster - model| largest and smallest footprint width allowed [m], the
+        model's as seen by the camera (:attr:`ObjectModel.seen_extent`).
     min_height_m: points below this height were cut with the table; so are model points.
     yaw_step_deg: spacing of the ICP starting yaws within a model's symmetry period.
     coarse_iterations / fine_iterations: point-to-point iterations (grid) for all starts /
@@ -1021,6 +1166,79 @@ def _padded(arrays: Sequence[FloatArray]) -> tuple[ComplexArray, FloatArray, Flo
     return xy, z, w
 
 
+def _back_facing_fraction(
+    packed: _PackedModels,
+    idx: NDArray[np.int32],
+    dist: FloatArray,
+    w0: FloatArray,
+    yaw: FloatArray,
+    o: ComplexArray,
+    camera: FloatArray,
+) -> FloatArray:
+    """(K,) fraction of each hypothesis' matched points (closest sample ``idx`` (K, N) within
+    the trim, ``dist`` finite) whose sample faces away from the camera (3,) [m, table frame]:
+    a depth camera returns only surfaces facing it, so a right pose has few (those at the
+    silhouette, a few %)."""
+    cam_xy = ((camera[0] + 1j * camera[1]) - o) * np.exp(-1j * yaw)  # (K,) object frames
+    to_cam_xy = cam_xy[:, None] - np.take(packed.xy, idx)
+    to_cam_z = camera[2] - np.take(packed.z, idx)
+    facing = (np.take(packed.normal_xy, idx).conj() * to_cam_xy).real
+    facing += np.take(packed.normal_z, idx) * to_cam_z
+    matched = (w0 > 0) & np.isfinite(dist)
+    return ((facing < 0.0) & matched).sum(axis=1) / np.maximum(matched.sum(axis=1), 1)
+
+
+def _refit_facing_side(
+    packed: _PackedModels,
+    lk: _Lookup,
+    idx: NDArray[np.int32],
+    qxy: ComplexArray,
+    qz: FloatArray,
+    w0: FloatArray,
+    cam_xy: ComplexArray,
+    cam_z: float,
+    config: RecognitionConfig,
+) -> tuple[FloatArray, ComplexArray, NDArray[np.int32]]:
+    """Gauss-Newton point to plane of K hypotheses' points (qxy (K, N) complex, qz (K, N)
+    [m], object frames; w0 (K, N) weights) against the model samples facing the camera only
+    (at ``cam_xy`` (K,) complex, ``cam_z`` [m], object frames): the fit of a thin wall's seen
+    side, which the fit against all samples can miss by the wall's thickness. Each point's
+    sample is the nearest facing one among the NEIGHBOURS of its exact closest sample
+    (:meth:`_PackedModels.closest`, ``lk`` its grid constants and ``idx`` (K, N) the first
+    guesses): they hold the other side of a wall up to ~2 spacings thick. Returns the
+    increment (theta (K,), shift (K,) complex), ``q' = exp(i theta) q + shift``, of the points,
+    and their last closest samples (K, N)."""
+    theta, shift = np.zeros(len(qxy)), np.zeros(len(qxy), dtype=np.complex128)
+    qxy, cam_xy = qxy.copy(), cam_xy.copy()
+    for _ in range(config.fine_iterations):
+        idx = packed.closest(qxy, qz, lk, bound=config.trim_fine_m, guess=idx)[0]
+        cand = np.take(packed.neighbours, idx, axis=0)  # (K, N, NEIGHBOURS)
+        s_xy, s_z = np.take(packed.xy, cand), np.take(packed.z, cand)
+        n_xy, n_z = np.take(packed.normal_xy, cand), np.take(packed.normal_z, cand)
+        facing = (n_xy.conj() * (cam_xy[:, None, None] - s_xy)).real + n_z * (cam_z - s_z) > 0
+        d_xy, d_z = qxy[..., None] - s_xy, qz[..., None] - s_z
+        d2 = np.where(facing, (d_xy * d_xy.conj()).real + d_z * d_z, np.inf)
+        best = np.argmin(d2, axis=2)[..., None]
+        u_xy = np.take_along_axis(n_xy, best, axis=2)[..., 0]
+        u_z = np.take_along_axis(n_z, best, axis=2)[..., 0]
+        r = (u_xy.conj() * np.take_along_axis(d_xy, best, axis=2)[..., 0]).real
+        r += u_z * np.take_along_axis(d_z, best, axis=2)[..., 0]  # signed distance to the plane
+        near = np.take_along_axis(d2, best, axis=2)[..., 0] < config.trim_fine_m**2
+        w = np.where(near, w0, 0.0)
+        A = np.stack((-(u_xy.conj() * qxy).imag, u_xy.real, u_xy.imag), axis=1)  # (K, 3, N)
+        Aw = A * w[:, None, :]
+        H = Aw @ A.transpose(0, 2, 1)
+        H += (1e-6 * np.maximum(w.sum(axis=1), 1.0))[:, None, None] * np.eye(3)
+        x = np.linalg.solve(H, -(Aw @ r[:, :, None]))[:, :, 0]
+        rot, t = np.exp(1j * x[:, 0]), x[:, 1] + 1j * x[:, 2]
+        qxy = rot[:, None] * qxy + t[:, None]
+        cam_xy = rot * cam_xy + t
+        theta, shift = theta + x[:, 0], rot * shift + t
+        if np.all(np.abs(t) < config.converged_m):
+            break
+    return theta, shift, idx
+
+
 def recognise_all(
     clusters: Sequence[Cluster],
     database: ModelDatabase,
@@ -1038,15 +1256,19 @@ def recognise_all(
 
     1. gates: a model is tried only if its height and footprint widths are within
        ``height_tol_m`` / ``extent_tol_m`` of the cluster's (a known object's size bounds what
-       can match);
+       can match); the widths are those the camera sees of the model
+       (:attr:`ObjectModel.seen_extent`, from any of its views), not its full footprint's,
+       which an open object's cluster never spans (a bowl's: 3 cm less);
     2. coarse: ``coarse_iterations`` point-to-point iterations from every start, on
        ``coarse_points`` cluster points, grid closest points; per (cluster, model) the best
        start goes on, unless its error is beyond COARSE_REJECT_FACTOR times the acceptance;
     3. fine: Gauss-Newton steps on ``max_points`` cluster points, exact closest points, each
        hypothesis until its step moves it less than ``converged_m`` (at most
        ``fine_iterations``);
-    4. accept: the eq. 2.17 error (exact closest points) must be below ``max_error_m``; of
-       those, the lowest-error model whose coverage passes wins.
+    4. accept: a fit with most points on samples facing away from the camera (a thin wall
+       inside out) is redone against the facing samples (:func:`_refit_facing_side`); the
+       eq. 2.17 error (exact closest points) must be below ``max_error_m``; of those, the
+       lowest-error model whose coverage passes wins.
     """
     config = config or RecognitionConfig()
     camera = np.asarray(p_table_camera, dtype=np.float64)
@@ -1065,8 +1287,10 @@ def recognise_all(
         fine_pts.append(c)
         coarse_pts.append(_evenly(c, config.coarse_points))
         extent = footprint_extent(pts[:, :2], trim=EXTENT_TRIM)
-        plausible = (np.abs(cluster.height - packed.height) <= config.height_tol_m) & np.all(
-            np.abs(extent - packed.extent) <= config.extent_tol_m, axis=1
+        plausible = (
+            (np.abs(cluster.height - packed.height) <= config.height_tol_m)
+            & np.all(extent >= packed.seen_lo - config.extent_tol_m, axis=1)
+            & np.all(extent <= packed.seen_hi + config.extent_tol_m, axis=1)
         )
         centroid = c[:, :2].mean(axis=0)
         for j in np.flatnonzero(plausible):
@@ -1133,7 +1357,32 @@ def recognise_all(
 
     # 4. eq. 2.17 error, then coverage of the best candidates, per cluster. Points farther than
     # the fine trim count as that far: a lower bound on the error, exact when it may pass.
-    dist = packed.closest(qxy, qz, lk, bound=config.trim_fine_m, guess=idx)[1]
+    idx, dist = packed.closest(qxy, qz, lk, bound=config.trim_fine_m, guess=idx)
+    # A thin wall (a bowl's) also fits inside out, shifted by its thickness (the near wall's
+    # outside onto the model's inside, the far wall's inside onto its outside), at about the
+    # same error: most points then match samples facing away from the camera, which it cannot
+    # have seen. Such a fit is redone against the samples facing the camera only.
+    back = _back_facing_fraction(packed, idx, dist, w0, yaw, o, camera)
+    inside_out = np.flatnonzero(back > INSIDE_OUT_FRACTION)
+    if len(inside_out):
+        io_lk = packed.lookup(lk.model[inside_out])
+        cam_xy = ((camera[0] + 1j * camera[1]) - o[inside_out]) * np.exp(-1j * yaw[inside_out])
+        dtheta, dshift, io_idx = _refit_facing_side(
+            packed,
+            io_lk,
+            idx[inside_out],
+            qxy[inside_out],
+            qz[inside_out],
+            w0[inside_out],
+            cam_xy,
+            camera[2],
+            config,
+        )
+        qxy[inside_out] = np.exp(1j * dtheta)[:, None] * qxy[inside_out] + dshift[:, None]
+        yaw[inside_out], o[inside_out] = _pose_after(yaw[inside_out], o[inside_out], dtheta, dshift)
+        dist[inside_out] = packed.closest(
+            qxy[inside_out], qz[inside_out], io_lk, bound=config.trim_fine_m, guess=io_idx
+        )[1]
     far = np.isinf(dist) & (w0 > 0)
     error = (np.where(far, config.trim_fine_m, dist) * w0).sum(axis=1) / w0.sum(axis=1)
     redo = np.flatnonzero(far.any(axis=1) & (error <= config.max_error_m))
