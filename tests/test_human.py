@@ -146,7 +146,8 @@ def test_the_detection_beep_halts_an_operator_who_expects_assistance() -> None:
     """Told the robot hand will do the rest (thesis 3.4.2), the person halts on the beep after
     the stop-signal reaction time and keeps the grasp pose as the goal."""
     op, t, t_rt = _beep_run(expects=True)
-    assert op.beep_reacted_s is not None and t_rt - 1e-9 <= op.beep_reacted_s <= t_rt + 1.0 / FRAME_RATE_HZ
+    assert op.beep_reacted_s is not None
+    assert t_rt - 1e-9 <= op.beep_reacted_s <= t_rt + 1.0 / FRAME_RATE_HZ
     assert np.allclose(op.goal_world, DEFAULT_GOAL_WORLD)
     q = op.q_arm(t)
     assert np.allclose(op.q_arm(t + 1.0), q)  # halted: nothing planned yet
