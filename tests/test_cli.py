@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -56,10 +57,13 @@ def test_reproduce_quick_writes_thesis_and_measured(tmp_path: Path) -> None:
 def test_bench_writes_json(tmp_path: Path) -> None:
     """`cograsp bench --only sim_realtime_factor` writes {name: {value, unit, ...}}."""
     out = tmp_path / "bench.json"
+    before = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else None
     assert main(["bench", "--only", "sim_realtime_factor", "--quick", "--out", str(out)]) == 0
     doc = json.loads(out.read_text())
     rtf = doc["sim_realtime_factor"]
     assert rtf["unit"] == "x realtime" and rtf["value"] > 0 and rtf["peer"]["value"] > 0
+    if before is not None:  # pinned to one CPU for the run, then released
+        assert rtf["cpu"] == min(before) and os.sched_getaffinity(0) == before
 
 
 def test_console_script_help() -> None:

@@ -79,7 +79,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
             print(f"{name}: {b.description}")
         return 0
     only = [s for s in args.only.split(",") if s] if args.only else None
-    results = run_benchmarks(only, quick=args.quick)
+    results = run_benchmarks(only, quick=args.quick, pin=not args.no_pin)
     text = json.dumps(results, indent=2)
     if args.out:
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
@@ -122,6 +122,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--only", help="comma-separated benchmark names")
     b.add_argument("--list", action="store_true", help="list the benchmarks")
     b.add_argument("--quick", action="store_true", help="fewer repeats (for tests)")
+    b.add_argument("--no-pin", action="store_true",
+                   help="let the process move between CPUs (default: pinned to one)")
     b.set_defaults(func=_cmd_bench)
     return p
 

@@ -12,6 +12,7 @@ imports them all on first use, so a new benchmark is a new module and nothing el
 from __future__ import annotations
 
 import importlib
+import os
 import pkgutil
 import time
 from collections.abc import Callable
@@ -74,11 +75,26 @@ def median_time(fn: Callable[[], object], repeats: int) -> tuple[float, list[flo
     return float(np.median(samples)), samples
 
 
-def run_benchmarks(only: list[str] | None = None, quick: bool = False) -> JSON:
-    """Run the named benchmarks (all when None)."""
+def run_benchmarks(only: list[str] | None = None, quick: bool = False, pin: bool = True) -> JSON:
+    """Run the named benchmarks (all when None).
+
+    pin: run on one CPU (the lowest the process may use; Linux only), recorded as each
+    result's ``cpu``. Unpinned, the scheduler moves the process between the two cores of the
+    development machine, and a run's medians then come out up to 1.8x slower at random (one
+    IR tick: 17 us pinned to either core in six runs, 17-46 us unpinned).
+    """
     load_all()
     names = only or list(BENCHMARKS)
     for name in names:
         if name not in BENCHMARKS:
             raise UnknownName("benchmark", name, list(BENCHMARKS))
-    return {name: BENCHMARKS[name].run(quick) for name in names}
+    affinity = getattr(os, "sched_getaffinity", None)
+    allowed = affinity(0) if pin and affinity is not None else None
+    cpu = min(allowed) if allowed else None
+    if cpu is not None:
+        os.sched_setaffinity(0, {cpu})
+    try:
+        return {name: {**BENCHMARKS[name].run(quick), "cpu": cpu} for name in names}
+    finally:
+        if cpu is not None and allowed:
+            os.sched_setaffinity(0, allowed)

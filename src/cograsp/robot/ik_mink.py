@@ -305,7 +305,10 @@ def compare_on_random_targets(
     plus Gaussian noise of START_NOISE rad, or ``start="home"``, q = 0 (arm hanging), both
     clipped into the limits. mink runs on the first n_mink targets
     (default all). Timings are single-solve wall times (time.perf_counter), median over the
-    targets.
+    targets. Each solver runs over the targets back to back and is verified afterwards, as a
+    caller solving one target after another would see it (mink's loop already was: its
+    checks are in the solve; interleaving our FK check between our solves made each of them
+    about 35 % slower).
     """
     limits = arm_limits()
     rng = np.random.default_rng(seed)
@@ -315,17 +318,20 @@ def compare_on_random_targets(
     noise = rng.normal(0.0, START_NOISE, Q.shape)
     starts = np.clip(Q + noise if start == "near" else 0.0 * Q, limits.lower, limits.upper)
     targets = fk_arm_batch(Q, side)
-    times, ok = [], 0
+    times, found = [], []
     for T, qc in zip(targets, starts, strict=True):
         t0 = time.perf_counter()
         try:
-            sol = solve_arm(T, qc, limits, side)
+            q = solve_arm(T, qc, limits, side).q
         except IKInfeasible:
-            times.append(time.perf_counter() - t0)
-            continue
+            q = None
         times.append(time.perf_counter() - t0)
-        dp, dr = pose_error(kinematics.fk_arm(sol.q, side), T)
-        ok += dp < SUCCESS_POSITION and dr < SUCCESS_ORIENTATION and limits.contains(sol.q)
+        found.append(q)
+    ok = 0
+    for T, q in zip(targets, found, strict=True):
+        if q is not None:
+            dp, dr = pose_error(kinematics.fk_arm(q, side), T)
+            ok += dp < SUCCESS_POSITION and dr < SUCCESS_ORIENTATION and limits.contains(q)
     a_us, a_ok = 1e6 * float(np.median(times)), ok / n
     m_us = m_ok = math.nan
     if with_mink:
