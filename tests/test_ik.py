@@ -453,6 +453,25 @@ def test_joint_slopes_match_finite_differences() -> None:
     assert checked > 300
 
 
+def test_newton_step_is_exact_on_straight_joint_paths() -> None:
+    """Where every joint moves linearly in J2, the weighted distance is a parabola: the
+    search's Newton step lands on its minimum, from one point (Gauss-Newton) and from two
+    (the Hermite curvature is then zero), with its curvature sum w m^2."""
+    rng = np.random.default_rng(44)
+    for _ in range(50):
+        qc, q_a, m = (rng.uniform(-1.0, 1.0, 7) for _ in range(3))
+        w = rng.uniform(0.0, 2.0, 7)
+        a, b = rng.uniform(-1.0, 1.0, 2)
+        r = q_a - qc
+        x_min = a - float(w @ (m * r)) / float(w @ (m * m))
+        p = (0.0, float(a), q_a.tolist(), tuple(m.tolist()))
+        other = (0.0, float(b), (q_a + m * (b - a)).tolist(), tuple(m.tolist()))
+        for second in (None, other):
+            x, h = ik._newton_step(p, second, qc.tolist(), w.tolist())
+            assert x == pytest.approx(x_min, abs=1e-9)
+            assert h == pytest.approx(float(w @ (m * m)), rel=1e-9)
+
+
 @pytest.mark.parametrize("profile", ["calibrated", "thesis"])
 def test_elbow_signs_keep_every_feasible_elbow(profile: str) -> None:
     """A J3 branch that the per-target interval bound drops has no J3 solution within the

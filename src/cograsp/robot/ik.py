@@ -1104,6 +1104,7 @@ def _other_branch_closer(
     c1c, s1c = math.cos(qc1 + off1), math.sin(qc1 + off1)
     quick = not flip and w1 > 0.0  # the monotonicity test applies (one wrist per J1)
     r1_max = 0.25 * math.pi * math.pi * w1  # (pi/2)^2 w1
+    skip3, skip1, skip_flip = skip
     q2s, samples = grid
     first, last = 0, len(samples)
     if w2 > 0.0:  # the J2 window
@@ -1116,7 +1117,7 @@ def _other_branch_closer(
         x3 = (k3 - g3) * inv_h3
         if f2 >= bound or not -1.0 <= x3 <= 1.0:
             continue
-        skipped = skip if skip_from <= q2 <= skip_to else None
+        skipping = skip_from <= q2 <= skip_to  # skip's branch is left out at this J2
         acos3 = math.acos(x3)
         for sign3 in elbows:
             th3 = phase3 + sign3 * acos3
@@ -1130,12 +1131,12 @@ def _other_branch_closer(
             s3, c3 = math.sin(th3), math.cos(th3)
             big_a = a3 - d4 * s3
             px, py = a2 + c2 * big_a, -d2 - d4 * c3
-            if quick and skipped is not None and sign3 == skipped[0]:
+            if quick and skipping and sign3 == skip3:
                 room = bound - f3  # = w1 r1^2
                 slope = px * c1c - py * s1c  # F'(th1c)
                 if (
                     room < r1_max
-                    and slope * skipped[1] < 0.0
+                    and slope * skip1 < 0.0
                     and slope * slope * w1 >= (px * px + py * py) * room
                 ):
                     continue
@@ -1145,10 +1146,10 @@ def _other_branch_closer(
             phase1, acos1 = math.atan2(px, py), math.acos(tz / rho)
             for sign1 in (1.0, -1.0):
                 todo = wrists
-                if skipped is not None and (sign3, sign1) == skipped[:2]:
+                if skipping and sign1 == skip1 and sign3 == skip3:
                     if not flip:
                         continue
-                    todo = (not skipped[2],)
+                    todo = (not skip_flip,)
                 th1 = phase1 + sign1 * acos1
                 v1 = lo1 + (th1 - off1 - lo1) % tau
                 if v1 > hi1:
@@ -1499,8 +1500,7 @@ def _joint_slopes(
     dx1 = c1 * dpx - s1 * dpy - dth1 * tz  # (s1 px + c1 py = tz)
     dth0 = (x1 * dpz - pz * dx1) / (pz * pz + x1 * x1)
     # 3. wrist: omega_3 = e_z dth3 + A3 (e_z + A2 (e_z dth1 + A1 e_z dth0)), A = Rz(-th) Rx(-90)
-    wx, wy, wz = 0.0, 0.0, dth0
-    wx, wy, wz = c1 * wx + s1 * wz, c1 * wz - s1 * wx, dth1 - wy
+    wx, wy, wz = s1 * dth0, c1 * dth0, dth1  # (the first rotation, of (0, 0, dth0))
     wx, wy, wz = c2 * wx + s2 * wz, c2 * wz - s2 * wx, 1.0 - wy
     wx, wy, wz = c3 * wx + s3 * wz, c3 * wz - s3 * wx, dth3 - wy
     tx, ty, tz = -wx, wz, -wy  # t = -Rx90 omega_3
@@ -1524,22 +1524,38 @@ def _newton_step(
     (Gauss-Newton: the joint paths taken as their tangents) when there is no other point yet.
     Returns the step's J2 [rad] (NaN when the model is not convex) and h = f''/2 [1].
     """
-    _, a, qa, ma = p
-    g = h = 0.0
+    # Unrolled over the 7 joints (the inner loop of the search: an index loop costs twice as
+    # much); the sums run in joint order, as a loop's would.
+    _, a, (q0, q1, q2, q3, q4, q5, q6), (m0, m1, m2, m3, m4, m5, m6) = p
+    c0, c1, c2, c3, c4, c5, c6 = qc
+    w0, w1, w2, w3, w4, w5, w6 = w
+    r0, r1, r2, r3, r4, r5, r6 = q0 - c0, q1 - c1, q2 - c2, q3 - c3, q4 - c4, q5 - c5, q6 - c6
     if other is None:
-        for j in range(7):  # (an index loop: zip over four lists costs more than the arithmetic)
-            wm = w[j] * ma[j]
-            g += wm * (qa[j] - qc[j])
-            h += wm * ma[j]
+        g = (
+            w0 * m0 * r0 + w1 * m1 * r1 + w2 * m2 * r2 + w3 * m3 * r3
+            + w4 * m4 * r4 + w5 * m5 * r5 + w6 * m6 * r6
+        )
+        h = (
+            w0 * m0 * m0 + w1 * m1 * m1 + w2 * m2 * m2 + w3 * m3 * m3
+            + w4 * m4 * m4 + w5 * m5 * m5 + w6 * m6 * m6
+        )
     else:
-        _, b, qb, mb = other
+        _, b, (b0, b1, b2, b3, b4, b5, b6), (n0, n1, n2, n3, n4, n5, n6) = other
         ih = 1.0 / (b - a)
-        for j in range(7):
-            m, r = ma[j], qa[j] - qc[j]
-            curvature = 2.0 * ih * (3.0 * ih * (qb[j] - qa[j]) - 2.0 * m - mb[j])  # q_j''(a)
-            wj = w[j]
-            g += wj * r * m
-            h += wj * (m * m + r * curvature)
+        t, u = 2.0 * ih, 3.0 * ih  # q_j''(a) = t (u (qb_j - qa_j) - 2 m_j - mb_j)
+        g = (
+            w0 * r0 * m0 + w1 * r1 * m1 + w2 * r2 * m2 + w3 * r3 * m3
+            + w4 * r4 * m4 + w5 * r5 * m5 + w6 * r6 * m6
+        )
+        h = (
+            w0 * (m0 * m0 + r0 * (t * (u * (b0 - q0) - 2.0 * m0 - n0)))
+            + w1 * (m1 * m1 + r1 * (t * (u * (b1 - q1) - 2.0 * m1 - n1)))
+            + w2 * (m2 * m2 + r2 * (t * (u * (b2 - q2) - 2.0 * m2 - n2)))
+            + w3 * (m3 * m3 + r3 * (t * (u * (b3 - q3) - 2.0 * m3 - n3)))
+            + w4 * (m4 * m4 + r4 * (t * (u * (b4 - q4) - 2.0 * m4 - n4)))
+            + w5 * (m5 * m5 + r5 * (t * (u * (b5 - q5) - 2.0 * m5 - n5)))
+            + w6 * (m6 * m6 + r6 * (t * (u * (b6 - q6) - 2.0 * m6 - n6)))
+        )
     return (a - g / h if h > 0.0 else math.nan), h
 
 
@@ -1591,13 +1607,14 @@ def _branch_search(
         if step > FAST_MAX_STEP or (other is not None and x == other[1]):
             return None
         evaluated = _branch_point(tgt, geo, x, branch, True)
-        for _ in range(FAST_FOLD_HALVINGS):
-            if evaluated is not None:
-                break
-            x = 0.5 * (a + x)  # the branch ends (a fold) before x: step half as far
-            evaluated = _branch_point(tgt, geo, x, branch, True)
         if evaluated is None:
-            return None
+            for _ in range(FAST_FOLD_HALVINGS):
+                x = 0.5 * (a + x)  # the branch ends (a fold) before x: step half as far
+                evaluated = _branch_point(tgt, geo, x, branch, True)
+                if evaluated is not None:
+                    break
+            if evaluated is None:
+                return None
         q, m = evaluated
         if x < seen_from:
             seen_from = x
@@ -1862,17 +1879,15 @@ def _fk_error(
     """
     off0, off1, off2, off3, off4, off5, off6 = geo.offsets
     q0, q1, q2, q3, q4, q5, q6 = q
-    # row 0 (from the identity): p = -d0 Y; X, Y, Z = (ct, 0, st), (-st, 0, ct), (0, -1, 0)
-    ct, st = math.cos(off0 + q0), math.sin(off0 + q0)
-    p0, p1, p2 = 0.0, -geo.d0, 0.0
-    x0, x1, x2, y0, y1, y2, z0, z1, z2 = ct, 0.0, st, -st, 0.0, ct, 0.0, -1.0, 0.0
-    # row 1 (a = d = 0, alpha = 90 deg)
+    # rows 0 and 1 (from the identity; row 1 has a = d = 0): p = -d0 Y; after row 0
+    # X, Y, Z = (c0, 0, s0), (-s0, 0, c0), (0, -1, 0), after row 1 (multiplied out, the zeros
+    # dropped) the three below
+    c0, s0 = math.cos(off0 + q0), math.sin(off0 + q0)
     ct, st = math.cos(off1 + q1), math.sin(off1 + q1)
-    x0, x1, x2, y0, y1, y2, z0, z1, z2 = (
-        ct * x0 + st * z0, ct * x1 + st * z1, ct * x2 + st * z2,
-        ct * z0 - st * x0, ct * z1 - st * x1, ct * z2 - st * x2,
-        -y0, -y1, -y2,
-    )
+    p0, p1, p2 = 0.0, -geo.d0, 0.0
+    x0, x1, x2 = ct * c0, -st, ct * s0
+    y0, y1, y2 = -st * c0, -ct, -st * s0
+    z0, z1, z2 = s0, 0.0, -c0
     # row 2 (a2, d2, alpha = 90 deg)
     a, d = geo.a2, geo.d2
     p0, p1, p2 = p0 + a * x0 - d * y0, p1 + a * x1 - d * y1, p2 + a * x2 - d * y2
@@ -1901,13 +1916,18 @@ def _fk_error(
         y0, y1, y2,
     )
     # rows 5 and 6 (a = d = 0, alpha = 90 deg): the wrist centre stays put
-    for th in (off5 + q5, off6 + q6):
-        ct, st = math.cos(th), math.sin(th)
-        x0, x1, x2, y0, y1, y2, z0, z1, z2 = (
-            ct * x0 + st * z0, ct * x1 + st * z1, ct * x2 + st * z2,
-            ct * z0 - st * x0, ct * z1 - st * x1, ct * z2 - st * x2,
-            -y0, -y1, -y2,
-        )
+    ct, st = math.cos(off5 + q5), math.sin(off5 + q5)
+    x0, x1, x2, y0, y1, y2, z0, z1, z2 = (
+        ct * x0 + st * z0, ct * x1 + st * z1, ct * x2 + st * z2,
+        ct * z0 - st * x0, ct * z1 - st * x1, ct * z2 - st * x2,
+        -y0, -y1, -y2,
+    )
+    ct, st = math.cos(off6 + q6), math.sin(off6 + q6)
+    x0, x1, x2, y0, y1, y2, z0, z1, z2 = (
+        ct * x0 + st * z0, ct * x1 + st * z1, ct * x2 + st * z2,
+        ct * z0 - st * x0, ct * z1 - st * x1, ct * z2 - st * x2,
+        -y0, -y1, -y2,
+    )
     # row 7, the tool (d_tool, alpha = 90 deg, th = 0): p - d_tool Y; X, Y, Z = X, Z, -Y
     d = geo.d_tool
     p0, p1, p2 = p0 - d * y0, p1 - d * y1, p2 - d * y2
