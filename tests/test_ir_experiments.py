@@ -112,6 +112,24 @@ def test_fig_3_20_summary_reports_the_main_trial_and_the_sweep() -> None:
     assert set(m) <= set(exp.thesis)
 
 
+def test_fig_3_9_keeps_recordings_seen_before_the_hand_touched_the_can() -> None:
+    """fig-3.9 counts only recordings whose sensors saw the can before the hand touched it
+    (thesis 3.4.1: "in the conditions that the IR sensors could detect the object")."""
+    exp = get_experiment("fig-3.9")
+
+    def trial(k: int, seen_first: bool, assisted_ok: bool) -> dict:
+        mode = {"success": True, "failure_reason": None, "p_sensor3": [0.4, -0.3, 0.8 + k / 1e3],
+                "close_reason": "IR auto-close"}
+        return {"params": {"candidate": k, "subject": "subject1"}, "detected": True,
+                "seen_before_touch": seen_first, "teleop": mode,
+                "assisted": {**mode, "success": assisted_ok}, "object": [0.42, -0.25, 0.7]}
+
+    trials = [trial(k, seen_first=k % 3 != 0, assisted_ok=k % 3 != 0) for k in range(30)]
+    m = exp.summarise(trials)
+    assert m["of"] == 15 and m["success"]["assisted"] == 15  # the touched-first ones left out
+    assert m["detected"] == 30 and m["seen_before_touch"] == 20
+
+
 def test_table_3_5_trial_gives_success_per_angle() -> None:
     """One table-3.5 trial summarises to measured.success[angle_deg] and attempts[angle_deg]."""
     exp = get_experiment("table-3.5")
