@@ -79,9 +79,15 @@ def _run(params: dict[str, Any], seed: int) -> dict[str, Any]:
     return out
 
 
+def _seen_first(trial: dict[str, Any]) -> bool:
+    """Whether the recording's sensors saw the can before the hand touched it (a trial of a
+    run before that was recorded counts its detection alone)."""
+    return bool(trial.get("seen_before_touch", trial["detected"]))
+
+
 def _kept(trials: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """The first N_KEPT candidates whose sensors saw the can before the hand touched it."""
-    return [t for t in trials if t.get("seen_before_touch", t["detected"])][:N_KEPT]
+    return [t for t in trials if _seen_first(t)][:N_KEPT]
 
 
 def _summarise(trials: list[dict[str, Any]]) -> dict[str, Any]:
@@ -93,8 +99,7 @@ def _summarise(trials: list[dict[str, Any]]) -> dict[str, Any]:
         var[m] = pts.var(axis=0).tolist() if len(pts) > 1 else None
     return {"success": success, "of": len(kept), "variance_m2": var,
             "candidates": len(trials), "detected": sum(int(t["detected"]) for t in trials),
-            "seen_before_touch": sum(int(t.get("seen_before_touch", t["detected"]))
-                                     for t in trials)}
+            "seen_before_touch": sum(int(_seen_first(t)) for t in trials)}
 
 
 def _figure(doc: dict[str, Any], path: Path) -> None:

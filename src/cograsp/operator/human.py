@@ -305,15 +305,9 @@ class SimulatedOperator:
                 t < self._beep_heard_s + self.subject.stop_signal_rt_s:
             return
         self.beep_reacted_s = t
+        self.set_goal(self._assist_goal, t)
+        self._primary_pending = False  # no new reach: watch the robot hand, then correct
         self._halt(t)
-        self.goal_world = self._assist_goal.copy()
-        self.closed = self.arrived = False
-        self.closed_at_s = self.arrived_at_s = None
-        self.close_on_arrival = True
-        self.n_corrections = 0
-        self._t_start = t
-        self._primary_pending = False
-        self._wait_started = None
 
     def _halt(self, t: float) -> None:
         """Stop the current sub-movements where the arm is now; look again after the

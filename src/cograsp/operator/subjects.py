@@ -29,8 +29,8 @@ at or below every simulated rate but the top's, so their sigma is the grid's top
 simulated subjects 2-4 stay more successful than the thesis' (the contact cue, the
 corrections after the beep and the grasp's tolerance keep about 40 % of the trials). At
 sigma 0 the failures left come from the rest of the person model (motor noise, tremor,
-tracker noise). ``cograsp reproduce
-calibrate-subjects`` measures the result on the evaluation seeds.
+tracker noise). ``cograsp reproduce calibrate-subjects`` measures the result on the evaluation
+seeds.
 
 Thesis 3.4.2: five healthy right-handed subjects, 3 male and 2 female (subjects 3 and 4), all
 naive to teleoperation.

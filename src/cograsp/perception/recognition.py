@@ -471,10 +471,10 @@ class ObjectModel:
 
     points, normals: (M, 3) [m], unit. height: [m] top above the table. yaw_period: [rad], 0 for
     a rotationally symmetric object (yaw undefined). radius: [m] largest xy distance from the
-    object's z axis. spacing_m: [m] distance between neighbouring samples. extent: (2,) [m]
-    largest and smallest footprint width (:func:`footprint_extent`). seen_extent: (V, 2) [m]
-    the same of what the table camera sees of it from V viewpoints (:func:`seen_extents`):
-    what a cluster's widths are compared with.
+    object's z axis. spacing_m: [m] distance between neighbouring samples. seen_extent: (V, 2)
+    [m] the largest and smallest footprint width (:func:`footprint_extent`) of what the table
+    camera sees of it from V viewpoints (:func:`seen_extents`): what a cluster's widths are
+    compared with.
     """
 
     name: str
@@ -484,7 +484,6 @@ class ObjectModel:
     yaw_period: float
     radius: float
     spacing_m: float
-    extent: FloatArray
     seen_extent: FloatArray
     _tree: cKDTree = field(repr=False)
     _edge_dir: FloatArray = field(repr=False)
@@ -542,7 +541,6 @@ class ObjectModel:
             yaw_period=yaw_period,
             radius=float(np.linalg.norm(points[:, :2], axis=1).max()),
             spacing_m=spacing_m,
-            extent=footprint_extent(points[:, :2]),
             seen_extent=seen_extents(spec, yaw_period, views),
             _tree=tree,
             _edge_dir=_crease_directions(points, normals, tree, spacing_m),
