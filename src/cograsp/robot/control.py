@@ -76,14 +76,21 @@ class JointPID:
     integral: FloatArray = field(init=False)
 
     def __post_init__(self) -> None:
-        self._K = np.array(self.gains.K)
-        self._D = np.array(self.gains.D)
-        self._I = np.array(self.gains.I)
         n = len(self.gains.K)
-        self.integral = np.zeros(n)
-        self._e = np.empty(n)  # scratch buffers: the control tick allocates nothing
-        self._tau = np.empty(n)
+        # Rows K, D, I against rows e, de/dt, int(e) dt: one multiply forms the three terms of
+        # eq. 3.2. The integral is the errors' third row (reset it in place, never rebind it).
+        self._gains = np.array([self.gains.K, self.gains.D, self.gains.I], dtype=float)
+        self._errors = np.zeros((3, n))
+        self._e, self._ed, self.integral = self._errors
+        self._terms = np.empty((3, n))
+        self._k_e, self._d_ed, self._i_int = self._terms
+        self._tau = np.empty(n)  # scratch buffers: the control tick allocates nothing
         self._tmp = np.empty(n)
+        # Bounds and dt as arrays: a Python float costs a scalar conversion per ufunc call.
+        self._lim = np.full(n, self.gains.i_limit)
+        self._neg_lim = -self._lim
+        self._dt = 0.0
+        self._dt_n = np.zeros(n)
 
     def reset(self) -> None:
         """Clear the integral term."""
@@ -102,18 +109,17 @@ class JointPID:
 
         The returned array is a buffer reused by the next call: copy it to keep it.
         """
-        e, tau, tmp, acc = self._e, self._tau, self._tmp, self.integral
+        e, acc = self._e, self.integral
         np.subtract(q_des, q, out=e)
-        np.multiply(e, dt, out=tmp)
-        acc += tmp
-        lim = self.gains.i_limit
-        np.minimum(np.maximum(acc, -lim, out=acc), lim, out=acc)  # np.clip costs 2x here
-        np.multiply(self._K, e, out=tau)
-        np.subtract(qd_des, qd, out=tmp)
-        tmp *= self._D
-        tau += tmp
-        np.multiply(self._I, acc, out=tmp)
-        tau += tmp
+        np.subtract(qd_des, qd, out=self._ed)
+        if dt != self._dt:
+            self._dt = dt
+            self._dt_n.fill(dt)
+        acc += np.multiply(e, self._dt_n, out=self._tmp)
+        acc.clip(self._neg_lim, self._lim, out=acc)  # the method; np.clip costs 2x here
+        np.multiply(self._gains, self._errors, out=self._terms)
+        tau = np.add(self._k_e, self._d_ed, out=self._tau)  # summed in eq. 3.2's order
+        tau += self._i_int
         tau += gravity
         return tau
 
@@ -144,7 +150,7 @@ def apply_torque_mode(
     tau: FloatArray, gravity: FloatArray, mask: FloatArray, torque: FloatArray
 ) -> None:
     """Eq. 3.3 in place: ``tau = tau_d + G`` where ``mask`` is set, eq. 3.2's tau elsewhere."""
-    np.copyto(tau, torque + gravity, where=mask)
+    np.add(torque, gravity, out=tau, where=mask)
 
 
 @dataclass(frozen=True)

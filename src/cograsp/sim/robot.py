@@ -108,16 +108,25 @@ class SimRobot:
         self._hi = m.actuator_ctrlrange[:, 1].copy()
         self._target = np.zeros(m.nu)  # per-actuator position targets
         self._qd_des = np.zeros(m.nu)
+        self._slewed = self._target[:16]  # the slewed targets of torso and arms ...
+        self._qd_slewed = self._qd_des[:16]  # ... and their own velocities
         self._torque_mode = np.zeros(m.nu, dtype=bool)
+        self._any_torque_mode = False
         self._torque_sp = np.zeros(m.nu)
+        self._gravity_tau = np.zeros(m.nu)
         self._dt = float(m.opt.timestep)
         self._step = self._rate * self._dt
         self._neg_step = -self._step
+        self._inv_dt = np.full(16, 1.0 / self._dt)
         self._q_lo = self.limiter.limits.lower
         self._q_hi = self.limiter.limits.upper
         self._delta = np.zeros(16)
+        # Each access to an MjData array builds a new numpy wrapper: keep one view of each
+        # array the tick reads or writes (MjData's buffer never moves, so they stay valid).
+        d = w.data
+        self._act_length, self._act_velocity = d.actuator_length, d.actuator_velocity
+        self._qfrc_bias, self._ctrl = d.qfrc_bias, d.ctrl
         self.goal = np.zeros(16)
-        self._prev_target = np.zeros(16)
         self.hold_current()
 
     def _gravity_matrix(self) -> FloatArray:
@@ -145,6 +154,7 @@ class SimRobot:
         self._target[ids] = sp.target
         self._torque_mode[ids] = sp.torque_mode
         self._torque_sp[ids] = sp.torque
+        self._any_torque_mode = bool(self._torque_mode.any())
 
     # --- RobotInterface -------------------------------------------------------------------
     def state(self) -> RobotState:
@@ -192,7 +202,6 @@ class SimRobot:
         self.limiter.reset(q)
         self.goal = self.limiter.current.copy()
         self._target[:16] = self.goal
-        self._prev_target[:] = self.goal
         self.pid.reset()
         for side in SIDES:
             self._update_hand_setpoints(side)
@@ -202,29 +211,30 @@ class SimRobot:
         return self.goal[self._slices[part]].copy()
 
     def tick(self) -> None:
-        """Compute and write this physics step's torques (call before every mj_step)."""
-        d = self.world.data
-        dt = self._dt
-        target = self._target[:16]  # the slewed targets of torso and arms, in place
-        np.copyto(self._prev_target, target)
+        """Compute and write this physics step's torques (call before every mj_step): slew the
+        goals, then eq. 3.2 on every actuator and eq. 3.3 on the hand motors in torque mode."""
+        target = self._slewed  # slewed in place
         delta = np.subtract(self.goal, target, out=self._delta)
-        np.minimum(np.maximum(delta, self._neg_step, out=delta), self._step, out=delta)
+        # ndarray.clip: min(max()) in one call (np.clip, the function, costs 2x here)
+        delta.clip(self._neg_step, self._step, out=delta)
         target += delta
-        np.minimum(np.maximum(target, self._q_lo, out=target), self._q_hi, out=target)
-        np.multiply(delta, 1.0 / dt, out=self._qd_des[:16])  # the target's own velocity
-        gravity = self._gravity @ d.qfrc_bias
+        target.clip(self._q_lo, self._q_hi, out=target)
+        np.multiply(delta, self._inv_dt, out=self._qd_slewed)  # the target's own velocity
+        gravity = self._gravity.dot(self._qfrc_bias, out=self._gravity_tau)
         tau = self.pid.torque(
-            d.actuator_length, d.actuator_velocity, self._target, self._qd_des, gravity, dt
+            self._act_length, self._act_velocity, self._target, self._qd_des, gravity, self._dt
         )
-        apply_torque_mode(tau, gravity, self._torque_mode, self._torque_sp)
-        np.minimum(np.maximum(tau, self._lo, out=tau), self._hi, out=d.ctrl)
+        if self._any_torque_mode:  # a hand closed: eq. 3.3 on its tendon motors
+            apply_torque_mode(tau, gravity, self._torque_mode, self._torque_sp)
+        tau.clip(self._lo, self._hi, out=self._ctrl)
 
     def run(self, seconds: float) -> None:
         """Run control and physics for ``seconds`` of simulated time."""
         n = max(1, int(round(seconds / self.world.model.opt.timestep)))
+        tick, step = self.tick, self.world.step
         for _ in range(n):
-            self.tick()
-            self.world.step(1)
+            tick()
+            step()
 
     def move_arm(
         self,

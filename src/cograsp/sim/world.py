@@ -296,6 +296,9 @@ class World:
     def step(self, n: int = 1) -> None:
         """Advance n physics steps, applying scripted object motions before each."""
         m, d = self.model, self.data
+        if not self._motions:
+            mujoco.mj_step(m, d, max(n, 0))  # MuJoCo's own loop of n steps
+            return
         for _ in range(n):
             for name, motion in self._motions.items():
                 t = d.time + m.opt.timestep
