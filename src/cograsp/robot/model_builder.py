@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from cograsp.robot import kinematics as kin
+from cograsp.robot.control import GRASP_TORQUE
 from cograsp.robot.limits import ARM_LIMITS_DEG, DEFAULT_PROFILE, HAND_LIMITS_DEG, TORSO_LIMITS_DEG
 
 __all__ = ["MODEL_DIR", "MEKA_XML", "build_meka_xml", "write_meka_xml"]
@@ -79,6 +80,16 @@ THUMB_LENGTH = (0.018, 0.044)  # meka-robot.md
 # 1/TENDON_RATIO rad.
 TENDON_RATIO = 300.0 / (37.0 + 70.0 + 68.0)
 FINGER_STIFFNESS = 0.02  # N m / rad, passive return springs of the phalanges (assumed)
+THUMB_DISTAL_STIFFNESS = GRASP_TORQUE * TENDON_RATIO / np.deg2rad(HAND_LIMITS_DEG["thumb_flexion"][1])
+"""Return spring [N m / rad] of the thumb's distal flexion joint: as stiff as lets the grasp
+torque (thesis 3.1, 120 mNm at the J1 tendon, TENDON_RATIO per joint) still curl it to its
+81 deg limit (meka-robot.md), ~0.146. One tendon drives both thumb flexion joints and no
+coupling is published (meka-robot.md); an underactuated tendon digit is built to close
+proximal joint first and wrap with the distal one only once the proximal phalanx is stopped
+(Birglen, Laliberte & Gosselin, "Underactuated Robotic Hands", Springer 2008), which this
+spring does. With the fingers' 0.02 the light distal segment hooked first (81 deg at 0.4 s,
+the proximal at 12-17 deg), its tip met an object at sensor 2 (z = 3.6-4 cm) from the side
+and pushed it along the palm: the handed-over marker (5/5) and cutter (4/5) slipped out."""
 FINGER_DAMPING = 0.01
 FINGER_ARMATURE = 2e-4  # reflected tendon-motor inertia (assumed)
 HAND_TORQUE_LIMIT = 0.5  # N m at the tendon motor; grasping uses 0.12 (thesis 3.1)
@@ -293,8 +304,10 @@ def _hand(x: _Xml, side: kin.Side, tendons: list[str], actuators: list[str]) -> 
         x.open(f'<body name="{h}_thumb_{k + 1}" pos="{pos}">')
         jn = f"{h}_thumb_flex{k + 1}"
         tj.append(jn)
+        spring = f' stiffness="{THUMB_DISTAL_STIFFNESS:.6g}"' if k == 1 else ""
         x.line(
-            f'<joint name="{jn}" class="finger" axis="0 {_f(mirror)} 0" range="{_range(0, flex_hi)}"/>'
+            f'<joint name="{jn}" class="finger" axis="0 {_f(mirror)} 0" '
+            f'range="{_range(0, flex_hi)}"{spring}/>'
         )
         x.line(
             f'<geom name="{h}_thumb{k + 1}" class="hand_col" type="capsule" '

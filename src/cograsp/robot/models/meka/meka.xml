@@ -125,7 +125,7 @@
                                   <joint name="right_hand_thumb_flex1" class="finger" axis="0 1 0" range="0 1.41372"/>
                                   <geom name="right_hand_thumb1" class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 -0.009 0 0" mass="0.025"/>
                                   <body name="right_hand_thumb_2" pos="-0.018 0 0">
-                                    <joint name="right_hand_thumb_flex2" class="finger" axis="0 1 0" range="0 1.41372"/>
+                                    <joint name="right_hand_thumb_flex2" class="finger" axis="0 1 0" range="0 1.41372" stiffness="0.145513"/>
                                     <geom name="right_hand_thumb2" class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 -0.035 0 0" mass="0.015"/>
                                   </body>
                                 </body>
@@ -215,7 +215,7 @@
                                   <joint name="left_hand_thumb_flex1" class="finger" axis="0 -1 0" range="0 1.41372"/>
                                   <geom name="left_hand_thumb1" class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 0.009 0 0" mass="0.025"/>
                                   <body name="left_hand_thumb_2" pos="0.018 0 0">
-                                    <joint name="left_hand_thumb_flex2" class="finger" axis="0 -1 0" range="0 1.41372"/>
+                                    <joint name="left_hand_thumb_flex2" class="finger" axis="0 -1 0" range="0 1.41372" stiffness="0.145513"/>
                                     <geom name="left_hand_thumb2" class="hand_col" type="capsule" size="0.009999999999999998" fromto="0 0 0 0.035 0 0" mass="0.015"/>
                                   </body>
                                 </body>
