@@ -113,7 +113,8 @@ Measured, 16 autonomous side grasps of can, bottle, 6 cm box and Table 3.5 box a
 revised hand and the thumb stopped by the palm (Dec 2026; can and 6 cm box at 7 offsets,
 Table 3.5 box at 13 yaws, 5 hand-overs each of marker, cutter, tape, toy hand): 0.084 gave
 7, 7, 13, 0, 0, 4, 5; 0.081 7, 7, 13, 0, 4, 5, 5; 0.079 6, 7, 13, 2, 5, 3, 5; 0.074 lost Table
-3.5's box at 45 and 135 deg and the tape."""
+3.5's box at 45 and 135 deg and the tape. (All before the thumb's distal spring,
+THUMB_DISTAL_STIFFNESS, which holds the handed-over marker and cutter.)"""
 PALM_HOLLOW_Y = PALM_HALF[1] + 0.01  # the palm hollow, 1 cm in front of the palm surface
 IR2_POS = (0.0, PALM_HOLLOW_Y - IR_TO_HOLLOW, IR3_ALONG - IR_SPACING)
 
