@@ -85,9 +85,9 @@ def euclidean_clusters(
     if len(points_table) == 0:
         return ()
     xy = points_table[:, :2]
-    lo = xy.min(axis=0)
+    lo = np.array([xy[:, 0].min(), xy[:, 1].min()])  # per column: faster than axis=0
     ij = np.floor((xy - lo) / config.cell_m).astype(np.intp)
-    shape = tuple(int(s) for s in ij.max(axis=0) + 1)
+    shape = (int(ij[:, 0].max()) + 1, int(ij[:, 1].max()) + 1)
     if shape[0] * shape[1] > MAX_GRID_CELLS:
         raise ConfigError(
             f"points span {shape[0]}x{shape[1]} cells of {config.cell_m} m; crop them to the "
@@ -99,14 +99,16 @@ def euclidean_clusters(
     labels, n_labels = ndimage.label(occupied.reshape(shape), structure=np.ones((3, 3), bool))
     point_label = labels.ravel()[flat]  # 1..n_labels
     sizes = np.bincount(point_label, minlength=n_labels + 1)
-    order = np.argsort(point_label, kind="stable")
+    # a stable sort's order is unique: as 16-bit keys, when they fit, numpy radix-sorts them
+    small = n_labels < 1 << 16
+    order = np.argsort(point_label.astype(np.uint16) if small else point_label, kind="stable")
     starts = np.concatenate(([0], np.cumsum(sizes)))
     clusters = []
     for label in range(1, n_labels + 1):
         if not config.min_points <= sizes[label] <= config.max_points:
             continue
         idx = order[starts[label] : starts[label + 1]]
-        pts = points_table[idx]
+        pts = np.take(points_table, idx, axis=0)  # the rows of points_table[idx], faster
         clusters.append(
             Cluster(
                 points=pts, indices=idx, centroid=pts.mean(axis=0), height=float(pts[:, 2].max())

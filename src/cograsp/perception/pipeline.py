@@ -25,6 +25,7 @@ from cograsp.perception.plane import (
     RansacConfig,
     TableBounds,
     fit_plane_ransac,
+    height_band,
     table_frame,
     to_table,
 )
@@ -156,21 +157,24 @@ def perceive(
     # one copy into row-major order: every later full-cloud pass (plane scoring and checks,
     # heights, gathers) runs several times faster than on a strided view such as a decimation
     points = np.ascontiguousarray(points)
-    plane = fit_plane_ransac(points, rng=rng, config=config.ransac)
+    points_t = np.ascontiguousarray(points.T)  # (3, N): for the passes over all the points
+    plane = fit_plane_ransac(points, rng=rng, config=config.ransac, points_t=points_t)
     x_hint = T_base_camera[:3, :3].T @ np.array([1.0, 0.0, 0.0])  # base x in the camera frame
     T_camera_table = table_frame(
-        plane, origin_hint=points[np.flatnonzero(plane.inliers)[::97]].mean(axis=0), x_hint=x_hint
+        plane,
+        origin_hint=np.take(points, np.flatnonzero(plane.inliers)[::97], axis=0).mean(axis=0),
+        x_hint=x_hint,
     )
     t1 = time.perf_counter()
 
     bounds = TableBounds.from_plane(points, plane, T_camera_table)
-    heights = plane.signed_distance(points)
-    candidates = np.flatnonzero((heights > config.min_height_m) & (heights < config.max_height_m))
-    above = points[candidates]
+    candidates = height_band(points, plane, config.min_height_m, config.max_height_m, points_t)
+    # np.take / np.compress: the same rows as fancy indexing, several times faster on (N, 3)
+    above = np.take(points, candidates, axis=0)
     if keep is not None:
-        above = above[keep(above)]
+        above = np.compress(keep(above), above, axis=0)
     p_table = to_table(above, T_camera_table)
-    p_table = p_table[bounds.contains(p_table[:, :2], config.bounds_margin_m)]
+    p_table = np.compress(bounds.contains(p_table[:, :2], config.bounds_margin_m), p_table, axis=0)
     t2 = time.perf_counter()
 
     clusters = euclidean_clusters(p_table, config.clusters)

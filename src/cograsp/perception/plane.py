@@ -33,6 +33,7 @@ __all__ = [
     "RansacConfig",
     "TableBounds",
     "fit_plane_ransac",
+    "height_band",
     "points_above_plane",
     "ransac_iterations",
     "table_frame",
@@ -126,7 +127,7 @@ def _plane_through(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> tuple[Floa
 
 
 def _least_squares_plane(points: FloatArray) -> tuple[FloatArray, float]:
-    """Total least squares: the normal is the smallest principal axis of the points."""
+    """Total least squares: the normal is the smallest principal axis of the points (N, 3)."""
     centroid = points.mean(axis=0)
     X = points - centroid
     _, vecs = np.linalg.eigh(X.T @ X)
@@ -134,17 +135,28 @@ def _least_squares_plane(points: FloatArray) -> tuple[FloatArray, float]:
     return normal, -float(normal @ centroid)
 
 
+def _near_plane(xyz: FloatArray, normal: FloatArray, offset: float, threshold: float) -> BoolArray:
+    """(N,) ``|normal . p + offset| < threshold`` of points xyz (3, N), in place on one array."""
+    h = normal @ xyz
+    h += offset
+    return np.abs(h, out=h) < threshold
+
+
 def fit_plane_ransac(
     points: FloatArray,
     rng: np.random.Generator | int | None = None,
     config: RansacConfig | None = None,
     viewpoint: FloatArray | None = None,
+    *,
+    points_t: FloatArray | None = None,
 ) -> PlaneFit:
     """Dominant plane of a cloud by RANSAC (thesis eq. 2.14-2.15) and least squares.
 
     points: (N, 3) [m], any frame (usually ``p_camera_points``).
     rng: a Generator or seed; the same seed gives the same fit.
     viewpoint: (3,) point on the positive side of the plane; default the frame origin.
+    points_t: (3, N) ``np.ascontiguousarray(points.T)``, when the caller has it already (the
+        full-cloud passes run on it); made here otherwise.
     Raises ObjectNotFound when there are fewer than 3 points or no plane is supported.
     """
     config = config or RansacConfig()
@@ -157,13 +169,16 @@ def fit_plane_ransac(
         raise ObjectNotFound(f"no table: {n_points} points, a plane needs at least 3")
     viewpoint = np.zeros(3) if viewpoint is None else np.asarray(viewpoint, dtype=np.float64)
 
-    sample = points[rng.integers(0, n_points, size=min(n_points, config.score_points))]
+    # np.take: the rows of fancy indexing, several times faster on (N, 3)
+    drawn_rows = rng.integers(0, n_points, size=min(n_points, config.score_points))
+    sample = np.take(points, drawn_rows, axis=0)
     best_count, best_n, best_d = -1, np.zeros(3), 0.0
     k_needed = ransac_iterations(config.p_inlier_min, config.p_fail)
     drawn = 0
     while drawn < k_needed:
         idx = rng.integers(0, len(sample), size=(config.batch, PLANE_SAMPLE_SIZE))
-        normals, offsets = _plane_through(sample[idx[:, 0]], sample[idx[:, 1]], sample[idx[:, 2]])
+        p0, p1, p2 = (np.take(sample, idx[:, k], axis=0) for k in range(PLANE_SAMPLE_SIZE))
+        normals, offsets = _plane_through(p0, p1, p2)
         dist = normals @ sample.T  # (batch, score_points): counted along contiguous rows
         dist += offsets[:, None]
         counts = np.count_nonzero(np.abs(dist, out=dist) < config.threshold_m, axis=1)
@@ -180,16 +195,16 @@ def fit_plane_ransac(
     normal, offset = best_n, best_d
     # the full-cloud passes run on a (3, N) copy: a plane's distances are then a product with
     # three long rows, several times faster than with N rows of three
-    xyz = np.ascontiguousarray(points.T)
+    xyz = np.ascontiguousarray(points.T) if points_t is None else points_t
     for _ in range(2):  # verify on all points, refine by least squares, re-verify
-        chosen = np.flatnonzero(np.abs(normal @ xyz + offset) < config.threshold_m)
+        chosen = np.flatnonzero(_near_plane(xyz, normal, offset, config.threshold_m))
         if len(chosen) < PLANE_SAMPLE_SIZE:
             raise ObjectNotFound("no table: the best plane has fewer than 3 inliers")
         step = max(1, len(chosen) // config.refine_points)
-        normal, offset = _least_squares_plane(points[chosen[::step]])
+        normal, offset = _least_squares_plane(np.take(points, chosen[::step], axis=0))
     if normal @ viewpoint + offset < 0:
         normal, offset = -normal, -offset
-    inliers = np.abs(normal @ xyz + offset) < config.threshold_m
+    inliers = _near_plane(xyz, normal, offset, config.threshold_m)
     return PlaneFit(normal=normal, offset=offset, inliers=inliers, hypotheses=drawn)
 
 
@@ -242,8 +257,8 @@ class TableBounds:
         """Hull of (a strided subset of at most ``max_points``) plane inliers."""
         chosen = np.flatnonzero(plane.inliers)
         chosen = chosen[:: max(1, len(chosen) // max_points)]
-        xy = to_table(np.asarray(points)[chosen], T_points_table)[:, :2]
-        xy = xy[_maybe_on_hull(xy)]  # the same hull, from far fewer points
+        xy = to_table(np.take(points, chosen, axis=0), T_points_table)[:, :2]
+        xy = np.compress(_maybe_on_hull(xy), xy, axis=0)  # the same hull, from far fewer points
         try:
             hull = ConvexHull(xy)
         except (QhullError, ValueError) as exc:
@@ -253,7 +268,11 @@ class TableBounds:
     def contains(self, xy: FloatArray, margin_m: float = 0.0) -> BoolArray:
         """(N,) whether table-frame points (N, 2) lie inside the hull shrunk by ``margin_m``."""
         xy = np.asarray(xy)
-        return np.all(xy @ self.equations[:, :2].T + self.equations[:, 2] <= -margin_m, axis=1)
+        # the face normals as a contiguous (2, F) block: the same product, several times faster
+        # than with the strided view equations[:, :2].T
+        height = xy @ np.ascontiguousarray(self.equations[:, :2].T)
+        height += self.equations[:, 2]
+        return np.all(height <= -margin_m, axis=1)
 
 
 HULL_DIRECTIONS = 16  # extreme points kept by _maybe_on_hull, every 360/16 deg
@@ -290,6 +309,36 @@ def to_table(points: FloatArray, T_points_table: FloatArray) -> FloatArray:
     """(N, 3) points re-expressed in the table frame (z = height above the plane)."""
     R, t = T_points_table[:3, :3], T_points_table[:3, 3]
     return (np.asarray(points) - t) @ R
+
+
+HEIGHT_ROUNDING_M = 1e-9
+"""Bound [m] on the rounding difference between two evaluations of a point's height
+``normal . p + offset`` (products summed in another order): ~1e-15 for a cloud within metres
+of its origin, so this is safe for any point within 1e5 m."""
+
+
+def height_band(
+    points: FloatArray,
+    plane: PlaneFit,
+    min_h: float,
+    max_h: float,
+    points_t: FloatArray | None = None,
+) -> NDArray[np.intp]:
+    """Indices of the points (N, 3) [m] with ``min_h < height < max_h`` [m] above the plane,
+    exactly as decided by ``plane.signed_distance(points)``.
+
+    points_t: (3, N) ``np.ascontiguousarray(points.T)``. With it, the heights are computed on
+    its three long rows (several times faster than N rows of three); they differ from
+    signed_distance's by rounding only (< HEIGHT_ROUNDING_M), so they decide every point
+    except one within that of a bound, and if there is one the exact heights decide.
+    """
+    if points_t is not None:
+        h = plane.normal @ points_t + plane.offset
+        border = (np.abs(h - min_h) <= HEIGHT_ROUNDING_M) | (np.abs(h - max_h) <= HEIGHT_ROUNDING_M)
+        if not border.any():
+            return np.flatnonzero((h > min_h) & (h < max_h))
+    h = plane.signed_distance(points)
+    return np.flatnonzero((h > min_h) & (h < max_h))
 
 
 def points_above_plane(

@@ -493,11 +493,13 @@ class ObjectModel:
     _grid_index: NDArray[np.int32] = field(repr=False)
     _grid_max: NDArray[np.intp] = field(init=False, repr=False)
     _grid_strides: NDArray[np.intp] = field(init=False, repr=False)
+    _normals_t: FloatArray = field(init=False, repr=False)  # (3, M) contiguous, for _starts
 
     def __post_init__(self) -> None:
         shape = np.array(self._grid_index.shape, dtype=np.intp)
         object.__setattr__(self, "_grid_max", shape - 1)
         object.__setattr__(self, "_grid_strides", np.array([shape[1] * shape[2], shape[2], 1]))
+        object.__setattr__(self, "_normals_t", np.ascontiguousarray(self.normals.T))
 
     @classmethod
     def from_spec(
@@ -595,7 +597,8 @@ class _PackedModels:
     x, y, z: (S,) [m] samples; xy: (S,) complex the same. normal_xy (S,) complex, normal_z
     (S,): unit normals. edge_xy, edge_z: unit edge directions, 0 off edges; on_edge: (S,).
     neighbours: (S, NEIGHBOURS) global indices of each sample's nearest samples, itself first;
-    reach: (S,) [m] distance to the last of them. grid: (G,) global sample indices (int32,
+    reach: (S,) [m] distance to the last of them; neighbours_t: (NEIGHBOURS, S) neighbours
+    transposed (contiguous, for :meth:`closest`). grid: (G,) global sample indices (int32,
     as neighbours: half the memory of intp, and the lookups are cache-bound).
     grid_offset, point_offset: (n,). grid_origin: (n, 3) [m]. grid_top, grid_strides: (n, 3)
     last cell index and raveling stride per axis. spacing, height: (n,) [m]. seen_lo, seen_hi:
@@ -617,6 +620,7 @@ class _PackedModels:
     edge_z: FloatArray
     on_edge: NDArray[np.bool_]
     neighbours: NDArray[np.int32]
+    neighbours_t: NDArray[np.int32]
     reach: FloatArray
     grid: NDArray[np.int32]
     grid_offset: NDArray[np.intp]
@@ -647,6 +651,9 @@ class _PackedModels:
         p = cat(m.points for m in models)
         n = cat(m.normals for m in models)
         e = cat(m._edge_dir for m in models)
+        neighbours = cat(
+            (m._neighbours + off for m, off in zip(models, point_offset, strict=True)), NEIGHBOURS
+        ).astype(np.int32)
         return cls(
             x=p[:, 0].copy(),
             y=p[:, 1].copy(),
@@ -657,10 +664,8 @@ class _PackedModels:
             edge_xy=e[:, 0] + 1j * e[:, 1],
             edge_z=e[:, 2].copy(),
             on_edge=np.any(e != 0.0, axis=1),
-            neighbours=cat(
-                (m._neighbours + off for m, off in zip(models, point_offset, strict=True)),
-                NEIGHBOURS,
-            ).astype(np.int32),
+            neighbours=neighbours,
+            neighbours_t=np.ascontiguousarray(neighbours.T),
             reach=cat((m._neighbour_reach for m in models), 0).ravel(),
             grid=cat(
                 (m._grid_index.ravel() + off for m, off in zip(models, point_offset, strict=True)),
@@ -704,7 +709,8 @@ class _PackedModels:
         (``qxy`` (K, N) complex, ``qz`` (K, N) [m], object frames): off the exact closest
         sample by at most a cell diagonal (7 mm)."""
         i = ((np.stack((qxy.real, qxy.imag, qz)) - lk.origin) * (1.0 / GRID_CELL_M)).astype(np.intp)
-        np.clip(i, 0, lk.top, out=i)
+        np.maximum(i, 0, out=i)  # np.clip(i, 0, lk.top), without its Python overhead
+        np.minimum(i, lk.top, out=i)
         i *= lk.strides
         return np.take(self.grid, i.sum(axis=0) + lk.offset)
 
@@ -730,18 +736,24 @@ class _PackedModels:
         """
         shape = qz.shape
         guess = (self.grid_guess(qxy, qz, lk) if guess is None else guess).ravel()
-        x, y, z = qxy.real.reshape(-1, 1), qxy.imag.reshape(-1, 1), qz.reshape(-1, 1)
-        candidates = np.take(self.neighbours, guess, axis=0)  # (P, NEIGHBOURS), guess first
-        dx = np.take(self.x, candidates) - x
-        dy = np.take(self.y, candidates) - y
-        dz = np.take(self.z, candidates) - z
-        dist2 = dx * dx + dy * dy + dz * dz
-        best = np.arange(len(guess)) * NEIGHBOURS + np.argmin(dist2, axis=1)
+        x, y, z = qxy.real.ravel(), qxy.imag.ravel(), qz.ravel()
+        # (NEIGHBOURS, P), the guesses first: the arithmetic runs along rows of all P points
+        candidates = np.take(self.neighbours_t, guess, axis=1)
+        dx = np.take(self.x, candidates)
+        dx -= x
+        dy = np.take(self.y, candidates)
+        dy -= y
+        dz = np.take(self.z, candidates)
+        dz -= z
+        dist2 = np.multiply(dx, dx, out=dx)  # dx^2 + dy^2 + dz^2, in place
+        dist2 += np.multiply(dy, dy, out=dy)
+        dist2 += np.multiply(dz, dz, out=dz)
+        best = np.argmin(dist2, axis=0) * len(guess) + np.arange(len(guess))
         idx, d = np.take(candidates, best), np.sqrt(np.take(dist2, best))
-        unsure = np.flatnonzero(d + np.sqrt(dist2[:, 0]) >= np.take(self.reach, guess))
+        unsure = np.flatnonzero(d + np.sqrt(dist2[0]) >= np.take(self.reach, guess))
         if len(unsure):  # one query of the all-models tree, each point shifted to its model
             shift = lk.model[unsure // shape[1]] * MODEL_SEPARATION_M
-            q = np.column_stack((x[unsure, 0] + shift, y[unsure, 0], z[unsure, 0]))
+            q = np.column_stack((x[unsure] + shift, y[unsure], z[unsure]))
             d_tree, i_tree = self.tree.query(q, distance_upper_bound=bound)
             found = np.isfinite(d_tree)
             idx[unsure[found]] = i_tree[found]
@@ -1050,7 +1062,8 @@ def _starts(
     view[:, :2] = np.einsum("kij,j->ki", _rotz(-yaw), camera[:2] - centroid)
     view[:, 2] = camera[2] - model.height / 2
     view /= np.linalg.norm(view, axis=1, keepdims=True)
-    vis = (view @ model.normals.T > math.cos(math.radians(config.max_incidence_deg))) & (
+    # model._normals_t is normals.T made contiguous: the same product, several times faster
+    vis = (view @ model._normals_t > math.cos(math.radians(config.max_incidence_deg))) & (
         model.points[:, 2] > config.min_height_m
     )  # (S, M)
     v = (vis @ model.points[:, :2]) / np.maximum(vis.sum(axis=1), 1)[:, None]  # (S, 2)
@@ -1085,7 +1098,9 @@ def _coverage_samples(
     seen = (facing > math.cos(math.radians(config.max_incidence_deg)) * ray) & (
         p_z > config.min_height_m + 0.005
     )
-    return np.column_stack((p_xy.real, p_xy.imag, p_z))[seen], owner[seen]
+    # np.compress per column: the rows of column_stack(...)[seen], several times faster
+    seen_xyz = (np.compress(seen, c) for c in (p_xy.real, p_xy.imag, p_z))
+    return np.column_stack(tuple(seen_xyz)), owner[seen]
 
 
 def _cube_keys(p: FloatArray, side: float, group: NDArray[np.intp]) -> NDArray[np.int64]:
@@ -1120,7 +1135,7 @@ class _Proximity:
         self.small_keys = np.sort(_cube_keys(points, self.small, group))
         keys = _cube_keys(points, tol, group)
         order = np.argsort(keys)
-        self.keys, self.points = keys[order], points[order]
+        self.keys, self.points = keys[order], np.take(points, order, axis=0)
 
     def within(self, q: FloatArray, group: NDArray[np.intp]) -> NDArray[np.bool_]:
         """(Q,) whether each point q (Q, 3) [m] of group (Q,) has a point closer than tol."""
@@ -1130,13 +1145,14 @@ class _Proximity:
         rest = np.flatnonzero(~near)
         if len(rest) == 0:
             return near
-        cubes = (_cube_keys(q[rest], self.tol, group[rest])[:, None] + _NEIGHBOUR_CUBES).ravel()
+        q_rest = np.take(q, rest, axis=0)
+        cubes = (_cube_keys(q_rest, self.tol, group[rest])[:, None] + _NEIGHBOUR_CUBES).ravel()
         start = np.searchsorted(self.keys, cubes, "left")
         count = np.searchsorted(self.keys, cubes, "right") - start
         # the points of each cube: concatenated ranges start .. start + count
         cube = np.repeat(np.arange(len(cubes)), count)
         idx = np.repeat(start - np.cumsum(count) + count, count) + np.arange(len(cube))
-        d = np.take(self.points, idx, axis=0) - np.take(q[rest], cube // 27, axis=0)
+        d = np.take(self.points, idx, axis=0) - np.take(q_rest, cube // 27, axis=0)
         close = np.einsum("ij,ij->i", d, d) < self.tol * self.tol
         near[rest] = np.bincount(cube[close] // 27, minlength=len(rest)) > 0
         return near
@@ -1148,7 +1164,7 @@ def _evenly(points: FloatArray, n: int) -> FloatArray:
     rows (not a stride's n to 2n) keep every hypothesis of a batch the same length."""
     if len(points) <= n:
         return points
-    return points[(np.arange(n) * len(points)) // n]
+    return np.take(points, (np.arange(n) * len(points)) // n, axis=0)  # faster than points[...]
 
 
 def _padded(arrays: Sequence[FloatArray]) -> tuple[ComplexArray, FloatArray, FloatArray]:

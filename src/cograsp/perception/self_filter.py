@@ -58,6 +58,7 @@ GRID_CELL_M = 0.05
 the size of an arm link, so each shape overlaps a few cells)."""
 
 _N_SIZE = {"sphere": 1, "capsule": 2, "cylinder": 2, "box": 3}
+_KIND_INDEX = {kind: i for i, kind in enumerate(PRIMITIVE_KINDS)}
 
 
 @dataclass(frozen=True, eq=False)
@@ -109,6 +110,42 @@ class Primitive:
         return float(r + margin_m * pad)
 
 
+def _inflated_bounds(primitive: Primitive, margin_m: float) -> tuple[float, ...]:
+    """The inflated shape's test constants (5,): squared radius [m^2] (sphere, capsule,
+    cylinder), the capsule's half segment or the cylinder's inflated half-height [m], and the
+    box's inflated half-sizes (3) [m]; 0 where a kind has no such constant."""
+    s, m = primitive.size, margin_m
+    if primitive.kind == "box":
+        return (0.0, 0.0, s[0] + m, s[1] + m, s[2] + m)
+    half = 0.0
+    if primitive.kind == "capsule":
+        half = s[1]
+    elif primitive.kind == "cylinder":
+        half = s[1] + m
+    return ((s[0] + m) ** 2, half, 0.0, 0.0, 0.0)
+
+
+_BOUNDS_USED = {"sphere": (0,), "capsule": (0, 1), "cylinder": (0, 1), "box": (2, 3, 4)}
+"""The entries of :func:`_inflated_bounds` that each kind's test reads."""
+
+
+def _inside_local(
+    kind: str, p: FloatArray, bounds: Sequence[float | FloatArray | None]
+) -> BoolArray:
+    """(N,) whether points p (N, 3) [m], in the primitive frame, lie inside an inflated shape
+    of this kind: ``bounds`` the 5 constants of :func:`_inflated_bounds`, each a float (one
+    shape) or an (N,) array (a shape per point; None for those the kind does not read)."""
+    if kind == "sphere":
+        return np.einsum("ij,ij->i", p, p) <= bounds[0]
+    if kind == "capsule":
+        z = np.minimum(np.maximum(p[:, 2], -bounds[1]), bounds[1])  # closest point of the segment
+        return p[:, 0] ** 2 + p[:, 1] ** 2 + (p[:, 2] - z) ** 2 <= bounds[0]
+    if kind == "cylinder":
+        return (p[:, 0] ** 2 + p[:, 1] ** 2 <= bounds[0]) & (np.abs(p[:, 2]) <= bounds[1])
+    a = np.abs(p)
+    return (a[:, 0] <= bounds[2]) & (a[:, 1] <= bounds[3]) & (a[:, 2] <= bounds[4])
+
+
 def inside_primitive(points: FloatArray, primitive: Primitive, margin_m: float = 0.0) -> BoolArray:
     """(N,) True where a point lies inside the primitive inflated by margin_m [m].
 
@@ -116,16 +153,7 @@ def inside_primitive(points: FloatArray, primitive: Primitive, margin_m: float =
     """
     T = np.asarray(primitive.T_frame_primitive, dtype=np.float64)
     p = (np.asarray(points, dtype=np.float64) - T[:3, 3]) @ T[:3, :3]  # into the primitive frame
-    s, m = primitive.size, margin_m
-    if primitive.kind == "sphere":
-        return np.einsum("ij,ij->i", p, p) <= (s[0] + m) ** 2
-    if primitive.kind == "capsule":
-        z = np.clip(p[:, 2], -s[1], s[1])
-        return p[:, 0] ** 2 + p[:, 1] ** 2 + (p[:, 2] - z) ** 2 <= (s[0] + m) ** 2
-    if primitive.kind == "cylinder":
-        return (p[:, 0] ** 2 + p[:, 1] ** 2 <= (s[0] + m) ** 2) & (np.abs(p[:, 2]) <= s[1] + m)
-    half = np.asarray(s[:3]) + m
-    return np.all(np.abs(p) <= half, axis=1)
+    return _inside_local(primitive.kind, p, _inflated_bounds(primitive, margin_m))
 
 
 def transform_primitives(
@@ -133,7 +161,13 @@ def transform_primitives(
 ) -> tuple[Primitive, ...]:
     """Re-pose primitives from frame ``old`` into frame ``new`` (T_new_old: (4, 4))."""
     T = np.asarray(T_new_old, dtype=np.float64)
-    return tuple(Primitive(p.kind, T @ p.T_frame_primitive, p.size, p.name) for p in primitives)
+    if not primitives:
+        return ()
+    # one batched product: primitive by primitive the same as T @ p.T_frame_primitive
+    poses = T @ np.array([p.T_frame_primitive for p in primitives], dtype=np.float64)
+    return tuple(
+        Primitive(p.kind, pose, p.size, p.name) for p, pose in zip(primitives, poses, strict=True)
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -170,7 +204,7 @@ def self_filter(
     robot = np.zeros(n, dtype=bool)
     if n == 0 or not primitives:
         return SelfFilterResult(~robot, 0, 0)
-    centres = np.array([p.T_frame_primitive[:3, 3] for p in primitives])
+    centres = np.array([p.T_frame_primitive[:3, 3] for p in primitives], dtype=np.float64)
     radii = np.array([p.bounding_radius(margin_m) for p in primitives])
     lo, hi = (centres - radii[:, None]).min(axis=0), (centres + radii[:, None]).max(axis=0)
     # 1. only points inside the robot's overall bounding box can be on the robot
@@ -183,40 +217,67 @@ def self_filter(
     near = np.flatnonzero(box)
     if len(near) == 0:
         return SelfFilterResult(~robot, 0, 0)
-    sub = pts[near]
+    sub = np.take(pts, near, axis=0)  # take: several times faster than pts[near] on rows
     # 2. hash the near points into a grid of GRID_CELL_M cells (sorted by cell key); each
     #    primitive tests only the points of the cells its bounding sphere's cube overlaps
     cell = GRID_CELL_M
     ijk = np.floor((sub - lo) / cell).astype(np.int64)
-    dims = ijk.max(axis=0) + 1
+    dims = np.array([ijk[:, 0].max(), ijk[:, 1].max(), ijk[:, 2].max()]) + 1  # per column: faster
     keys = (ijk[:, 0] * dims[1] + ijk[:, 1]) * dims[2] + ijk[:, 2]
-    order = np.argsort(keys, kind="stable")
-    sub, near, keys = sub[order], near[order], keys[order]
+    # the stable order of the keys: a radix sort when they fit in 16 bits (several times faster
+    # than int64's merge sort; a stable sort's order is unique, so the same order)
+    small = int(dims.prod()) <= 1 << 16
+    order = np.argsort(keys.astype(np.uint16) if small else keys, kind="stable")
+    sub, near, keys = np.take(sub, order, axis=0), near[order], keys[order]
     # 3. every primitive's cells, then the points in them, for all primitives at once: one
     #    (primitive, point) list, grouped by primitive (a few numpy calls instead of ~40 per
-    #    primitive); the exact tests then run primitive by primitive on the points not hit yet
+    #    primitive), the primitives ordered by kind
+    by_kind = np.argsort([_KIND_INDEX[p.kind] for p in primitives], kind="stable")
     a = np.maximum(np.floor((centres - radii[:, None] - lo) / cell).astype(np.int64), 0)
     b = np.minimum(np.floor((centres + radii[:, None] - lo) / cell).astype(np.int64), dims - 1)
-    extent = np.maximum(b - a + 1, 0)  # (P, 3) cells per axis of each bounding cube (0: none)
+    extent = np.maximum(b - a + 1, 0)[by_kind]  # (P, 3) cells per axis of each bounding cube
+    a = a[by_kind]
     n_cells = extent.prod(axis=1)
     prim = np.repeat(np.arange(len(primitives)), n_cells)
     k = np.arange(len(prim)) - np.repeat(np.cumsum(n_cells) - n_cells, n_cells)
     ey, ez = extent[prim, 1], extent[prim, 2]
-    gi, gj, gk = a[prim, 0] + k // (ey * ez), a[prim, 1] + (k // ez) % ey, a[prim, 2] + k % ez
+    k_ij, k_k = np.divmod(k, ez)  # k = (i ey + j) ez + k within each cube
+    k_i, k_j = np.divmod(k_ij, ey)
+    gi, gj, gk = a[prim, 0] + k_i, a[prim, 1] + k_j, a[prim, 2] + k_k
     cells = (gi * dims[1] + gj) * dims[2] + gk
     starts = np.searchsorted(keys, cells, "left")
     counts = np.searchsorted(keys, cells, "right") - starts
     # concatenated aranges starts[k] .. starts[k] + counts[k]
     point = np.repeat(starts - np.cumsum(counts) + counts, counts) + np.arange(int(counts.sum()))
     bounds = np.searchsorted(np.repeat(prim, counts), np.arange(len(primitives) + 1))
+    owner = np.repeat(by_kind, np.diff(bounds))  # the primitive of each (primitive, point) pair
+    # 4. the exact tests of every pair: its point in the primitive's frame (the arithmetic of
+    #    inside_primitive: offset, then one small product per primitive), then one test per
+    #    kind over all the pairs of that kind. A point is on the robot when inside any shape
+    #    (the union does not depend on the order of the tests); it was tested when in a pair.
+    offset = np.take(sub, point, axis=0) - np.take(centres, owner, axis=0)
+    local = np.empty_like(offset)
+    for q, prim_index in enumerate(by_kind):
+        i, j = bounds[q], bounds[q + 1]
+        if j > i:
+            R = np.asarray(primitives[prim_index].T_frame_primitive, dtype=np.float64)[:3, :3]
+            np.matmul(offset[i:j], R, out=local[i:j])
+    shape_bounds = np.array([_inflated_bounds(p, margin_m) for p in primitives]).T  # (5, P)
+    kinds = np.array([_KIND_INDEX[p.kind] for p in primitives])[by_kind]
+    inside = np.empty(len(point), dtype=bool)
+    for kind_index, kind in enumerate(PRIMITIVE_KINDS):
+        # this kind's primitives, in by_kind
+        first, last = np.searchsorted(kinds, [kind_index, kind_index + 1])
+        i, j = bounds[first], bounds[last]
+        if j > i:
+            of_pair = [  # the constants this kind's test reads, per pair
+                np.take(row, owner[i:j]) if r in _BOUNDS_USED[kind] else None
+                for r, row in enumerate(shape_bounds)
+            ]
+            inside[i:j] = _inside_local(kind, local[i:j], of_pair)
     hit = np.zeros(len(sub), dtype=bool)
+    hit[point[inside]] = True
     tested = np.zeros(len(sub), dtype=bool)
-    for p, prim_p in enumerate(primitives):
-        idx = point[bounds[p] : bounds[p + 1]]
-        idx = idx[~hit[idx]]
-        if len(idx) == 0:
-            continue
-        tested[idx] = True
-        hit[idx[inside_primitive(sub[idx], prim_p, margin_m)]] = True
+    tested[point] = True
     robot[near[hit]] = True
     return SelfFilterResult(~robot, int(hit.sum()), int(tested.sum()))
