@@ -19,7 +19,11 @@ The control loop of Fig. 2.24, one robot-station cycle (30 Hz) at a time:
    grasps (:func:`cograsp.robot.ik.solve_arm`: analytic, J2 free, the solution closest to
    the previous goal within the limit profile); all seven joints may move now. Where no exact
    solution exists, damped least squares on the DH Jacobian
-   (:func:`cograsp.robot.cartesian.move_tool`) takes the closest reachable step. (DLS alone
+   (:func:`cograsp.robot.cartesian.move_tool`) takes the closest reachable step; with
+   ``use_torso`` and no solution of the arm alone, the DLS step also bends and turns the
+   torso (:func:`cograsp.robot.cartesian.move_tool_with_torso`, thesis 2.2.2: "the torso would
+   bend and rotate around to reach the desired position"), and xi is held in the world meanwhile
+   (see TORSO_COST). (DLS alone
    drifts through the arm's redundancy as increments accumulate: in the orientation test the
    elbow ended straight against its limit and J6 on its stop.) Orientation increments
    (eq. 2.42-2.43) turn the hand about the point of the face that sensor 2 sees, r2 ahead of
@@ -62,11 +66,12 @@ from cograsp.grasping.ir_assist import (
     IRAssist,
     IRAssistConfig,
 )
-from cograsp.robot.cartesian import move_tool
+from cograsp.robot.cartesian import move_tool, move_tool_with_torso
 from cograsp.robot.ik import pose_error, solve_arm
 from cograsp.robot.kinematics import fk_arm, fk_chest
-from cograsp.robot.limits import JointLimits, arm_limits
+from cograsp.robot.limits import JointLimits, arm_limits, torso_limits
 from cograsp.robot.model_builder import IR2_POS
+from cograsp.stations.autonomy import TORSO_SLEW_RATE_DEG_S
 from cograsp.stations.messages import OperatorCommand
 from cograsp.stations.robot_station import ArbiterOutput, RobotStation, register_arbiter
 
@@ -95,6 +100,21 @@ arm would then travel between the branches far off the desired path (fig-3.18 at
 J2 and J4 jumped by 36 and 40 deg mid-turn, the hand rose 5 cm and sensor 1 went over the
 box). The arm then follows by damped least squares on its own branch instead, and the
 anti-windup takes the desired pose back to what it reaches."""
+
+
+TORSO_SLEW_RAD_S = float(np.deg2rad(TORSO_SLEW_RATE_DEG_S))
+"""The torso's slew rate [rad/s] (the simulated T2's, :mod:`cograsp.stations.autonomy`)."""
+TORSO_COST = (SLEW_RATE_RAD_S / TORSO_SLEW_RAD_S) ** 2
+"""Weight of a torso joint's squared step in the whole-body DLS, the arm's being 1: the square
+of the arm-to-torso slew ratio (30 / 10 deg/s, thesis Table 3.1 and the T2), so that a step uses
+each joint in proportion to how fast it can follow. Why the torso (fig-3.18 at +45 deg, the
+square side approach of the 137 mm face): turning the hand about the face point 6.7 cm ahead
+of sensor 2 swings the wrist centre outward, from 0.547 m from the shoulder at the start to
+0.597 m for the hand square to the face, past the arm's 0.558 m reach, so no J2 and no branch
+has a solution (it is reach, not a joint limit: the analytic IK fails from ~13 deg of turn on);
+the DLS on the arm alone then gave up position (the hand rose 1.5 cm and sensor 1 went over
+the box's top, ending the orientation at 31.7 deg). With the torso pitched forward 7 deg the
+square pose has solutions (9 deg: 7 deg margin to every limit)."""
 
 
 SIDE_LEVEL_MAX_TILT = 0.7
@@ -196,6 +216,8 @@ class IRArbiter:
             Teleoperating J0..J3 with a held wrist turns the palm 6-13 deg off square at the
             IR placement (fig-3.9 replays), and a can is then grasped by the fingertips or
             missed: a perfect simulated operator at the pre-grasp, r = inf, 0/6.
+        use_torso: where the arm alone has no solution for xi, let the DLS step move the
+            torso as well (see TORSO_COST); False: the arm alone, the torso held.
     """
 
     sensors: ProximitySensors | None = None
@@ -208,6 +230,7 @@ class IRArbiter:
     rotation_centre_tool: tuple[float, float, float] = IR2_POS
     side_heading_world: tuple[float, float, float] | None = (0.0, 1.0, 0.0)
     rotate_about_face: bool = True
+    use_torso: bool = True
 
     def __post_init__(self) -> None:
         if self.sensors is None:
@@ -220,6 +243,7 @@ class IRArbiter:
         self.assist = IRAssist(self.config)
         self._wrist = np.zeros(3)
         self._limits: JointLimits = arm_limits()
+        self._torso_limits: JointLimits = torso_limits()
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -233,6 +257,8 @@ class IRArbiter:
         self._t_prev: float | None = None
         self._p_tel_prev: FloatArray | None = None
         self._q_goal: FloatArray | None = None  # last arm goal sent [rad]
+        self._q_torso: FloatArray = np.zeros(2)  # torso goal [rad]: the frame of _T_des
+        self._torso_moved = False  # whether this arbiter has sent a torso goal
         self._T_des = np.eye(4)  # desired T_armbase_tool once engaged
         self._close_reason: str | None = None
         self.windup_resets = 0
@@ -248,8 +274,10 @@ class IRArbiter:
         reset = getattr(self.sensors, "reset", None)
         if callable(reset):
             reset()
-        q_now = station.robot.state().q_arm[station.config.side]
+        state = station.robot.state()
+        q_now = state.q_arm[station.config.side]
         self._q_goal = np.asarray(q_now, dtype=float).copy()
+        self._q_torso = np.asarray(state.q_torso, dtype=float).copy()
         if self.autonomous:
             self._engage(t, self._q_goal, self._R_world_armbase(station))
 
@@ -298,24 +326,33 @@ class IRArbiter:
         self._T_des = _step_pose(T_prev, dp_tel + dp_ir, rv, c)
         assert self._q_goal is not None
         side = station.config.side
-        q_next = self._follow(self._T_des, side)
+        q_next, qt_next = self._follow(self._T_des, side)
         # The assistance keeps to the joints' slew rate (Table 3.1): a turn about the face point
         # 7-10 cm ahead of the tool at 30 deg/s asks the elbow for up to 50 deg/s; the
         # slew-limited arm then lags in that joint alone and leaves the path (the hand rose
         # 2-5 cm and tilted in fig-3.18, and sensor 1 went over the box). Such a step has its
         # assistance part shortened (translation and turn alike); the operator's part is kept
         # whole, as in direct teleoperation, where the command limiter slews the arm after it.
-        slew = SLEW_RATE_RAD_S * dt  # largest joint change in this cycle
-        step_max = float(np.max(np.abs(q_next - self._q_goal)))
-        if step_max > slew and out.lambda_ir > 0.0:
-            s = slew / step_max
+        # (The torso, when it moves, at its own slew rate: ``over`` is the step's largest
+        # joint change in units of its slew per cycle.)
+        over = self._slew_ratio(q_next, qt_next, dt)
+        if over > 1.0 and out.lambda_ir > 0.0:
+            s = 1.0 / over
             self._T_des = _step_pose(T_prev, dp_tel + s * dp_ir, s * rv, c)
-            q_next = self._follow(self._T_des, side)
-            step_max = float(np.max(np.abs(q_next - self._q_goal)))
-            if step_max > slew and out.lambda_ir >= 1.0:
+            q_next, qt_next = self._follow(self._T_des, side)
+            over = self._slew_ratio(q_next, qt_next, dt)
+            if over > 1.0 and out.lambda_ir >= 1.0:
                 # Pure assistance whose path bends in joint space: shorten there.
-                q_next = self._q_goal + (q_next - self._q_goal) * (slew / step_max)
-                self._T_des = fk_arm(q_next, side)
+                q_next = self._q_goal + (q_next - self._q_goal) / over
+                qt_next = self._q_torso + (qt_next - self._q_torso) / over
+                self._T_des = (np.linalg.solve(fk_chest(qt_next), fk_chest(self._q_torso))
+                               @ fk_arm(q_next, side))
+        if np.any(qt_next != self._q_torso):
+            # xi stays put in the world: re-express it in the moved arm base frame.
+            self._T_des = (np.linalg.solve(fk_chest(qt_next), fk_chest(self._q_torso))
+                           @ self._T_des)
+            self._q_torso = qt_next
+            self._torso_moved = True
         self._q_goal = q_next
         # Anti-windup: where the arm cannot follow (reach, joint limits), xi restarts from
         # what the IK reached instead of running away from it.
@@ -325,26 +362,42 @@ class IRArbiter:
             self._T_des = T_reached
             self.windup_resets += 1
         self._record(t, readings, out)
-        return ArbiterOutput(self._q_goal.copy(), self._close_reason)
+        return ArbiterOutput(self._q_goal.copy(), self._close_reason,
+                             self._q_torso.copy() if self._torso_moved else None)
 
     # --- helpers ----------------------------------------------------------------------------
-    def _follow(self, T_armbase_tool: FloatArray, side: str) -> FloatArray:
-        """Joints (7,) for the desired tool pose from the current goal: the analytic IK's
-        nearest solution, or damped least squares on the current branch where that solution
-        is infeasible or lies on another branch (see BRANCH_JUMP_RAD)."""
+    def _follow(self, T_armbase_tool: FloatArray, side: str) -> tuple[FloatArray, FloatArray]:
+        """Arm joints (7,) and torso (2,) [rad] for the desired tool pose (arm base frame at
+        the current torso goal) from the current goals: the analytic IK's nearest solution
+        with the torso held, or damped least squares on the current branch where that
+        solution lies on another branch (see BRANCH_JUMP_RAD) or does not exist; in the last
+        case, with ``use_torso``, the DLS moves the torso too (see TORSO_COST)."""
         assert self._q_goal is not None
         try:
             q = solve_arm(T_armbase_tool, self._q_goal, self._limits, side).q  # type: ignore[arg-type]
             if float(np.max(np.abs(q - self._q_goal))) <= BRANCH_JUMP_RAD:
-                return q
+                return q, self._q_torso
         except IKInfeasible:
-            pass
+            if self.use_torso:
+                return move_tool_with_torso(
+                    self._q_goal, self._q_torso, fk_chest(self._q_torso) @ T_armbase_tool,
+                    self._limits, self._torso_limits, side,  # type: ignore[arg-type]
+                    iterations=self.ik_iterations, torso_cost=TORSO_COST)
         return move_tool(self._q_goal, T_armbase_tool, self._limits, side,  # type: ignore[arg-type]
-                         iterations=self.ik_iterations)
+                         iterations=self.ik_iterations), self._q_torso
 
-    @staticmethod
-    def _R_world_armbase(station: RobotStation) -> FloatArray:
-        return fk_chest(station.robot.state().q_torso)[:3, :3]
+    def _slew_ratio(self, q_next: FloatArray, qt_next: FloatArray, dt: float) -> float:
+        """The step's largest joint change [1] in units of that joint's slew per cycle."""
+        assert self._q_goal is not None
+        arm = float(np.max(np.abs(q_next - self._q_goal))) / (SLEW_RATE_RAD_S * dt)
+        torso = float(np.max(np.abs(qt_next - self._q_torso))) / (TORSO_SLEW_RAD_S * dt)
+        return max(arm, torso)
+
+    def _R_world_armbase(self, station: RobotStation) -> FloatArray:
+        """R_world_armbase (3, 3) at the measured torso, which becomes the torso goal (the
+        frame xi is held in) on engagement."""
+        self._q_torso = np.asarray(station.robot.state().q_torso, dtype=float).copy()
+        return fk_chest(self._q_torso)[:3, :3]
 
     def _engage(self, t: float, q_arm: FloatArray, R_world_armbase: FloatArray | None = None
                 ) -> None:

@@ -76,11 +76,13 @@ class Transition:
 
 @dataclass(frozen=True)
 class ArbiterOutput:
-    """An arbiter's decision for one cycle: the arm goal (7,) [rad] or None to hold, and
-    whether it asks the hand to close (with the reason, for the log)."""
+    """An arbiter's decision for one cycle: the arm goal (7,) [rad] or None to hold,
+    whether it asks the hand to close (with the reason, for the log), and a torso goal (2,)
+    [rad] or None to leave the torso alone."""
 
     q_arm: FloatArray | None
     close_request: str | None = None
+    q_torso: FloatArray | None = None
 
 
 class Arbiter(Protocol):
@@ -257,6 +259,8 @@ class RobotStation:
             out = self.arbiter.step(self, cmd, t)
             if out.q_arm is not None:
                 self.robot.set_arm_target(self.config.side, out.q_arm)
+            if out.q_torso is not None:
+                self.robot.set_torso_target(out.q_torso)
             # the hand state from the depth cloud, or the glove's "closed" gesture (thesis 2.1.2:
             # the AcceleGlove is the other way of detecting the operator's hand)
             closed = cmd.hand_closed.get(self.config.side) or cmd.gesture == "closed"
