@@ -258,7 +258,8 @@ def test_catalog_database_is_built_once_per_catalog(monkeypatch) -> None:
 
 
 def test_seen_footprint_of_closed_and_open_objects() -> None:
-    """A can is seen about as wide as its footprint; a bowl, open and thin-rimmed, 2-3 cm less."""
+    """A can is seen about as wide as its footprint; a bowl, open and thin-rimmed, a little less
+    (0.5-0.9 cm: the grazing flanks of its outward-leaning wall fall to the incidence cut)."""
     from cograsp.grasping.catalog import CATALOG
     from cograsp.perception.recognition import footprint_extent, seen_extents
 
@@ -268,7 +269,7 @@ def test_seen_footprint_of_closed_and_open_objects() -> None:
     bowl = CATALOG["bowl"]
     full = footprint_extent(sample_spec_surface(bowl)[0][:, :2])
     seen = seen_extents(bowl, yaw_period=0.0)
-    assert np.all(full - seen > 0.015) and np.all(full - seen < 0.035)
+    assert np.all(full - seen > 0.003) and np.all(full - seen < 0.015)
 
 
 def test_bowl_is_identified_among_the_known_objects(database: ModelDatabase) -> None:

@@ -69,12 +69,13 @@ def _ring(
     parts = []
     t = r_out - r_in
     r_mid = (r_out + r_in) / 2
-    w = 2 * r_mid * np.tan(np.pi / n) * 1.05
+    # staves as wide as the ring's widest circle (a leaning wall's top), so that no gap opens
+    w = 2 * (r_mid + np.sin(abs(tilt)) * h) * np.tan(np.pi / n) * 1.05
     for k in range(n):
         a = 2 * np.pi * k / n
         # rotation: yaw a about z, then lean by tilt about the local x... expressed as a quaternion
         qz = np.array([np.cos(a / 2), 0, 0, np.sin(a / 2)])
-        qt = np.array([np.cos(-tilt / 2), 0, np.sin(-tilt / 2), 0])  # about local y: outward
+        qt = np.array([np.cos(tilt / 2), 0, np.sin(tilt / 2), 0])  # about local y: top outward
         w0, x0, y0, z0q = qz
         w1, x1, y1, z1 = qt
         q = (
@@ -128,7 +129,7 @@ CATALOG: dict[str, ObjectSpec] = {
         ),
         ObjectSpec(
             "bowl",
-            (_cyl(0.04, 0.006),) + _ring(0.075, 0.069, 0.055, 16, tilt=np.deg2rad(20)),
+            (_cyl(0.052, 0.006),) + _ring(0.056, 0.050, 0.055, 16, tilt=np.deg2rad(20)),
             mass=0.25,
             height=0.06,
             rgba=(0.9, 0.9, 0.85, 1),

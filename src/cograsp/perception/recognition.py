@@ -17,8 +17,9 @@ see at the found pose (normals facing the camera, above the height cut) has clus
 near it. This rejects a small unknown object that fits inside a large model. The size gate
 before ICP compares a cluster's footprint widths with those a depth camera at the table
 Kinect's viewpoints sees of each model (:func:`seen_extents`), not the model's full
-footprint: an open object (a bowl) shows the inside of its far wall and loses its thin rim,
-and is seen ~3 cm narrower than its rim. A thin wall also fits its cluster inside out (shifted
+footprint: an open object (a bowl) loses the grazing flanks of its thin wall and is seen
+narrower than its rim (0.5-0.9 cm for the catalog bowl; ~3 cm for the inward-leaning wall the
+catalog built before Dec 17 2026). A thin wall also fits its cluster inside out (shifted
 by the wall's thickness, the points on samples facing away from the camera); such a fit is
 redone against the samples facing the camera only.
 
