@@ -26,6 +26,7 @@ __all__ = [
     "DEFAULT_PROFILE",
     "HAND_LIMITS_DEG",
     "SLEW_RATE_DEG_S",
+    "TORSO_SLEW_RATE_DEG_S",
     "TORSO_LIMITS_DEG",
     "CommandLimiter",
     "JointLimits",
@@ -37,6 +38,10 @@ FloatArray = NDArray[np.float64]
 
 SLEW_RATE_DEG_S = 30.0
 """Maximum commanded joint speed [deg/s]: thesis Table 3.1, "Slew Rate 0-30 deg/s"."""
+
+TORSO_SLEW_RATE_DEG_S = 10.0
+"""Torso slew rate [deg/s] of the simulated T2 (design choice: the thesis gives the arms' only;
+a third of it for the heavier torso, whose motion moves the whole arm)."""
 
 ANGULAR_RESOLUTION_DEG = 0.022
 """Encoder resolution [deg]: thesis Table 3.1."""

@@ -28,6 +28,7 @@ from cograsp.robot.kinematics import Side
 from cograsp.robot.limits import (
     DEFAULT_PROFILE,
     SLEW_RATE_DEG_S,
+    TORSO_SLEW_RATE_DEG_S,
     CommandLimiter,
     JointLimits,
     arm_limits,
@@ -55,7 +56,7 @@ class SimRobot:
         world: World,
         profile: str = DEFAULT_PROFILE,
         slew_rate_deg_s: float = SLEW_RATE_DEG_S,
-        torso_slew_rate_deg_s: float = 10.0,
+        torso_slew_rate_deg_s: float = TORSO_SLEW_RATE_DEG_S,
     ) -> None:
         if not (0.0 < slew_rate_deg_s <= 360.0):
             raise ConfigError(f"slew rate must be in (0, 360] deg/s, got {slew_rate_deg_s}")

@@ -51,7 +51,12 @@ from cograsp.perception.pipeline import RecognisedObject
 from cograsp.robot import kinematics as kin
 from cograsp.robot.ik import solve_arm, solve_with_torso
 from cograsp.robot.interface import HandCommand, RobotState
-from cograsp.robot.limits import DEFAULT_PROFILE, SLEW_RATE_DEG_S, arm_limits
+from cograsp.robot.limits import (
+    DEFAULT_PROFILE,
+    SLEW_RATE_DEG_S,
+    TORSO_SLEW_RATE_DEG_S,
+    arm_limits,
+)
 from cograsp.robot.trajectory import MinJerkTrajectory
 from cograsp.stations.messages import OperatorCommand
 from cograsp.stations.robot_station import Mode, RobotStation, register_close_behaviour
@@ -69,9 +74,6 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 FloatArray = NDArray[np.float64]
-
-TORSO_SLEW_RATE_DEG_S = 10.0
-"""Torso slew rate [deg/s] (as :class:`cograsp.sim.robot.SimRobot`'s default)."""
 
 
 class ObjectPerceiver(Protocol):

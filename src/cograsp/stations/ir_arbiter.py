@@ -69,9 +69,8 @@ from cograsp.grasping.ir_assist import (
 from cograsp.robot.cartesian import move_tool, move_tool_with_torso
 from cograsp.robot.ik import pose_error, solve_arm
 from cograsp.robot.kinematics import fk_arm, fk_chest
-from cograsp.robot.limits import JointLimits, arm_limits, torso_limits
+from cograsp.robot.limits import TORSO_SLEW_RATE_DEG_S, JointLimits, arm_limits, torso_limits
 from cograsp.robot.model_builder import IR2_POS
-from cograsp.stations.autonomy import TORSO_SLEW_RATE_DEG_S
 from cograsp.stations.messages import OperatorCommand
 from cograsp.stations.robot_station import ArbiterOutput, RobotStation, register_arbiter
 
@@ -103,7 +102,7 @@ anti-windup takes the desired pose back to what it reaches."""
 
 
 TORSO_SLEW_RAD_S = float(np.deg2rad(TORSO_SLEW_RATE_DEG_S))
-"""The torso's slew rate [rad/s] (the simulated T2's, :mod:`cograsp.stations.autonomy`)."""
+"""The torso's slew rate [rad/s] (:data:`cograsp.robot.limits.TORSO_SLEW_RATE_DEG_S`)."""
 TORSO_COST = (SLEW_RATE_RAD_S / TORSO_SLEW_RAD_S) ** 2
 """Weight of a torso joint's squared step in the whole-body DLS, the arm's being 1: the square
 of the arm-to-torso slew ratio (30 / 10 deg/s, thesis Table 3.1 and the T2), so that a step uses
