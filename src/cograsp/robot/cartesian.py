@@ -10,6 +10,8 @@ and rotate around to reach the desired position").
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
@@ -62,21 +64,43 @@ def move_tool(
     trades orientation error against position error.
     """
     q = limits.clip(np.asarray(q_arm, dtype=float).copy())
+    return _damped_least_squares(
+        q, limits.lower, limits.upper, lambda q: arm_jacobian(q, side), T_armbase_target,
+        iterations, damping, tol, orientation_weight,
+    )
+
+
+def _damped_least_squares(
+    q: FloatArray,
+    lower: FloatArray,
+    upper: FloatArray,
+    pose_jacobian: Callable[[FloatArray], tuple[FloatArray, FloatArray]],
+    T_target: FloatArray,
+    iterations: int,
+    damping: float,
+    tol: float,
+    orientation_weight: float,
+    w_inv: FloatArray | None = None,
+) -> FloatArray:
+    """The DLS iteration of :func:`move_tool` and :func:`move_tool_with_torso` from q (n,):
+    ``pose_jacobian(q)`` gives (T (4, 4), J (6, n)) in T_target's frame; w_inv (n,) are the
+    inverse joint weights of a weighted least-norm step (None: all 1)."""
     W = np.array([1.0, 1.0, 1.0, orientation_weight, orientation_weight, orientation_weight])
     lam2 = damping**2
     for _ in range(iterations):
-        T, J = arm_jacobian(q, side)
+        T, J = pose_jacobian(q)
         err = np.concatenate(
             [
-                T_armbase_target[:3, 3] - T[:3, 3],
-                orientation_error(T[:3, :3], T_armbase_target[:3, :3]),
+                T_target[:3, 3] - T[:3, 3],
+                orientation_error(T[:3, :3], T_target[:3, :3]),
             ]
         )
         if np.linalg.norm(err[:3]) < tol and np.linalg.norm(err[3:]) < 10 * tol:
             break
         Jw = J * W[:, None]
-        dq = Jw.T @ np.linalg.solve(Jw @ Jw.T + lam2 * np.eye(6), err * W)
-        q = limits.clip(q + dq)
+        JWi = Jw if w_inv is None else Jw * w_inv[None, :]
+        dq = JWi.T @ np.linalg.solve(JWi @ Jw.T + lam2 * np.eye(6), err * W)
+        q = np.clip(q + dq, lower, upper)
     return q
 
 
@@ -131,22 +155,10 @@ def move_tool_with_torso(
                         limits.clip(np.asarray(q_arm, dtype=float))])
     lo = np.concatenate([torso_limits.lower, limits.lower])
     hi = np.concatenate([torso_limits.upper, limits.upper])
-    W = np.array([1.0, 1.0, 1.0, orientation_weight, orientation_weight, orientation_weight])
     w_inv = np.ones(9)
     w_inv[:2] = 1.0 / torso_cost
-    lam2 = damping**2
-    for _ in range(iterations):
-        T, J = _world_jacobian(q[2:], q[:2], side)
-        err = np.concatenate(
-            [
-                T_world_target[:3, 3] - T[:3, 3],
-                orientation_error(T[:3, :3], T_world_target[:3, :3]),
-            ]
-        )
-        if np.linalg.norm(err[:3]) < tol and np.linalg.norm(err[3:]) < 10 * tol:
-            break
-        Jw = J * W[:, None]
-        JWi = Jw * w_inv[None, :]
-        dq = JWi.T @ np.linalg.solve(JWi @ Jw.T + lam2 * np.eye(6), err * W)
-        q = np.clip(q + dq, lo, hi)
+    q = _damped_least_squares(
+        q, lo, hi, lambda q: _world_jacobian(q[2:], q[:2], side), T_world_target,
+        iterations, damping, tol, orientation_weight, w_inv,
+    )
     return q[2:], q[:2]
