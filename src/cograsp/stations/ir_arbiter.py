@@ -5,7 +5,9 @@ The control loop of Fig. 2.24, one robot-station cycle (30 Hz) at a time:
 1. **No sensor detects anything** (and the assistance never engaged): plain teleoperation,
    exactly as the ``direct`` arbiter (J0..J3 from the operator, the wrist J4..J6 held).
 2. **A sensor detects the object**: the system turns into the combined one and stays so for
-   the rest of the trial. Teleoperation now contributes only the *position* increment of the
+   the rest of the trial (whenever no sensor sees the object, U_IR = 0 and the increment is
+   teleoperation's alone, at full weight: "entirely teleoperation", 2.3.2). Teleoperation
+   now contributes only the *position* increment of the
    tool, dxi_tel(t_i), from forward kinematics of the retargeted arm (J0..J3 + held wrist) at
    fixed orientation, expressed in the current tool frame;
    :class:`~cograsp.grasping.ir_assist.IRAssist` runs the orientation adjustment (roll/yaw,
