@@ -5,28 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from arm_poses import Q_SIDE, pose_beyond_reach
 from cograsp.errors import IKInfeasible
 from cograsp.robot.cartesian import move_tool_with_torso
 from cograsp.robot.ik import pose_error, solve_arm
-from cograsp.robot.kinematics import arm_frames, fk_arm, fk_chest
+from cograsp.robot.kinematics import fk_arm, fk_chest
 from cograsp.robot.limits import arm_limits, torso_limits
-
-Q_SIDE = np.deg2rad([29.7, 2.9, 43.6, 27.7, 50.3, -22.1, -39.3])
-"""The right arm at the start of the autonomous IR side approach (fig-3.18)."""
-
-
-def _beyond_reach(q: np.ndarray, extra_m: float) -> np.ndarray:
-    """fk_arm(q) moved extra_m [m] further from the shoulder along the shoulder-wrist line."""
-    frames = arm_frames(q, "right")
-    s, w = frames[1][:3, 3], frames[5][:3, 3]
-    T = fk_arm(q).copy()
-    T[:3, 3] += extra_m * (w - s) / np.linalg.norm(w - s)
-    return T
 
 
 def test_whole_body_dls_reaches_what_the_arm_alone_cannot() -> None:
     """A pose 3 cm past the arm's reach: no arm solution, the torso-and-arm DLS reaches it."""
-    T_ab = _beyond_reach(Q_SIDE, 0.03)
+    T_ab = pose_beyond_reach(Q_SIDE, 0.03)
     with pytest.raises(IKInfeasible):
         solve_arm(T_ab, Q_SIDE, arm_limits(), "right")
     T_w = fk_chest(np.zeros(2)) @ T_ab

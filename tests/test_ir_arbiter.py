@@ -8,6 +8,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 import cograsp.stations.ir_arbiter  # noqa: F401  (registers "ir_assist")
+from arm_poses import Q_SIDE, pose_beyond_reach
 from cograsp.grasping.ir_assist import IRAssistConfig
 from cograsp.robot.interface import HandCommand, RobotState
 from cograsp.robot.kinematics import fk_arm
@@ -201,17 +202,6 @@ def test_goal_keeps_to_the_joint_slew_rate() -> None:
     assert steps.max() > 0.5 * SLEW_RATE_RAD_S / 30.0  # it did move, at the rate
 
 
-def _past_reach(q: np.ndarray, extra_m: float) -> np.ndarray:
-    """fk_arm(q) moved extra_m [m] further from the shoulder along the shoulder-wrist line."""
-    from cograsp.robot.kinematics import arm_frames
-
-    frames = arm_frames(q, "right")
-    s, w = frames[1][:3, 3], frames[5][:3, 3]
-    T = fk_arm(q).copy()
-    T[:3, 3] += extra_m * (w - s) / np.linalg.norm(w - s)
-    return T
-
-
 def test_torso_bends_where_the_arm_alone_cannot_reach() -> None:
     """A desired pose 2 cm past the arm's reach: the follower moves the torso (thesis 2.2.2)
     and gets within 1 mm; with use_torso=False it holds the torso and falls short."""
@@ -220,8 +210,8 @@ def test_torso_bends_where_the_arm_alone_cannot_reach() -> None:
 
     station, robot = _station(FakeSensors(), ratio=0.0)
     arb = station.arbiter
-    q0 = np.deg2rad([29.7, 2.9, 43.6, 27.7, 50.3, -22.1, -39.3])
-    T = _past_reach(q0, 0.02)
+    q0 = Q_SIDE
+    T = pose_beyond_reach(q0, 0.02)
     for use_torso in (True, False):
         arb.use_torso = use_torso
         arb._q_goal, arb._q_torso = q0.copy(), np.zeros(2)
