@@ -346,7 +346,9 @@ class IRArbiter:
                 # Pure assistance whose path bends in joint space: shorten there.
                 q_next = self._q_goal + (q_next - self._q_goal) / over
                 qt_next = self._q_torso + (qt_next - self._q_torso) / over
-                self._T_des = (np.linalg.solve(fk_chest(qt_next), fk_chest(self._q_torso))
+                # xi := what the shortened step reaches, in the current torso goal's arm base
+                # frame like xi (moved into the new one below)
+                self._T_des = (np.linalg.solve(fk_chest(self._q_torso), fk_chest(qt_next))
                                @ fk_arm(q_next, side))
         if np.any(qt_next != self._q_torso):
             # xi stays put in the world: re-express it in the moved arm base frame.
