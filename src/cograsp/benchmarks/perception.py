@@ -50,10 +50,9 @@ box (thesis Table 3.5, an IR experiment's object) is not a known object: its clu
 dropped as unknown."""
 
 # The Open3D peer's own parameters (our choices), each the counterpart of one of ours:
-PEER_DBSCAN_EPS_M = 0.03 / (2.0 * math.sqrt(2.0))
-"""cluster_dbscan's eps [m]: our cluster grid's cell (ClusterConfig.cell_m, 1.06 cm)."""
 PEER_DBSCAN_MIN_POINTS = 1
-"""cluster_dbscan's core-point count: 1 makes DBSCAN single linkage at eps (every point
+"""cluster_dbscan's core-point count (its eps is our cluster grid's cell, ClusterConfig.cell_m,
+1.06 cm): 1 makes DBSCAN single linkage at eps (every point
 joins its neighbours' cluster), as our grid clusters are; clusters under
 ClusterConfig.min_points (30) are dropped afterwards, as ours."""
 PEER_ICP_DISTANCES_M = (0.05, 0.01)
@@ -131,13 +130,13 @@ def _open3d_peer(
         import open3d as o3d  # type: ignore[import-not-found]
     except ImportError:
         return {"available": False, "install": "pip install open3d"}
-    from cograsp.perception.clusters import ClusterConfig
     from cograsp.perception.pipeline import PerceptionConfig
     from cograsp.perception.plane import ransac_iterations
     from cograsp.perception.recognition import COVERAGE_CLUSTER_POINTS
 
     cfg = PerceptionConfig()
     rec = cfg.recognition
+    clusters = cfg.clusters
     reg = o3d.pipelines.registration
     models = _open3d_models(o3d)
     # eq. 2.15 at our RANSAC's floor p_inlier_min: the draws Open3D may make at most; it stops
@@ -226,12 +225,12 @@ def _open3d_peer(
         inside = (p[:, 0] >= lo[0]) & (p[:, 0] <= hi[0]) & (p[:, 1] >= lo[1]) & (p[:, 1] <= hi[1])
         inside &= keep(p_base[idx])
         above = above.select_by_index(np.flatnonzero(inside))
-        labels = np.asarray(above.cluster_dbscan(PEER_DBSCAN_EPS_M, PEER_DBSCAN_MIN_POINTS))
+        labels = np.asarray(above.cluster_dbscan(clusters.cell_m, PEER_DBSCAN_MIN_POINTS))
         camera = (T_table_base @ T_base_camera[:, 3])[:3]
         found, unknown = [], 0
         for k in range(labels.max(initial=-1) + 1):
             member = np.flatnonzero(labels == k)
-            if len(member) < ClusterConfig().min_points:
+            if len(member) < clusters.min_points:
                 continue
             cl = above.select_by_index(member)  # table frame
             c = np.asarray(cl.points).mean(axis=0)

@@ -41,7 +41,7 @@ the database and places one of them with 0-2 known objects: the yaw target is me
 from __future__ import annotations
 
 import math
-from functools import cache, lru_cache
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -144,7 +144,7 @@ def _footprint_radius(name: str) -> float:
     return float(np.max(np.hypot(points[:, 0], points[:, 1])))
 
 
-@lru_cache(maxsize=2)
+@cache
 def _database(series: str) -> Any:
     """The perception database of a series (built once per process)."""
     from cograsp.grasping.catalog import get_object
@@ -171,7 +171,7 @@ def _touches_robot(world: Any) -> set[str]:
     return out
 
 
-@lru_cache(maxsize=1)
+@cache
 def _kinect() -> tuple[Any, Any, float]:
     """(position (3,) [m], optical axis (3,), minimum range [m]) of the table Kinect in the
     scene (the scene's design, used to place objects in view; perception never reads it)."""
