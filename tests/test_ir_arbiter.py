@@ -221,3 +221,30 @@ def test_torso_bends_where_the_arm_alone_cannot_reach() -> None:
             assert np.max(np.abs(qt)) > 0.0 and pos < 1e-3
         else:
             assert np.all(qt == 0.0) and pos > 5e-3
+
+
+def test_shortened_whole_body_step_keeps_xi_on_the_reached_pose() -> None:
+    """At r = 0 a step that moves the torso and is too fast for the slew rate is shortened
+    along the joint path; xi is then exactly what the shortened step reaches, in the moved
+    arm base frame (not mapped into it twice)."""
+    station, robot = _station(FakeSensors(FACE), ratio=0.0)
+    arb = station.arbiter
+
+    def tick(k: int) -> None:
+        t = k / 30.0
+        station.receive(OperatorCommand(t, k, {"right": Q4}, {"right": False}, False), t)
+        station.tick(t)
+
+    tick(0)
+    tick(1)
+
+    def follow(T: np.ndarray, side: str) -> tuple[np.ndarray, np.ndarray]:
+        # an arm step of 0.1 rad per joint (5.7x the slew per cycle) with a small torso bend
+        return arb._q_goal + 0.1, arb._q_torso + np.array([0.0, 0.003])
+
+    arb._follow = follow  # type: ignore[method-assign]
+    resets = arb.windup_resets
+    tick(2)
+    assert arb.last_output.phase == "position" and arb._q_torso[1] > 0.0
+    assert arb.windup_resets == resets
+    np.testing.assert_allclose(arb._T_des, fk_arm(arb._q_goal, "right"), atol=1e-9)
