@@ -116,6 +116,9 @@ _Solution = tuple[float, list[float]]
 _ONES7 = np.ones(7)
 _ONES7.setflags(write=False)
 _ONES7_LIST = [1.0] * 7
+_record = tuple.__new__
+"""_record(Cls, (v0, v1, ...)) builds the NamedTuple Cls(v0, v1, ...) without its generated
+Python __new__ (half the cost; for the records every fast-path solve builds)."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -355,10 +358,10 @@ def _target_rows(rows: list[list[float]], geo: _ArmGeometry) -> _Target:
     dx, dy, dz = px - d_tool * r02, py - d_tool * r12 + geo.d0, pz - d_tool * r22
     t_sq = dx * dx + dy * dy + dz * dz
     a2, d2, a3, d4 = geo.a2, geo.d2, geo.a3, geo.d4
-    return _Target(
+    return _record(_Target, (
         t_sq, dx, dz, -dy, (r00, r10, r20), (r01, r11, r21), (r02, r12, r22),
         t_sq - a2 * a2 - a3 * a3 - d2 * d2 - d4 * d4, math.atan2(dz, dx),
-    )
+    ))
 
 
 @lru_cache(maxsize=32)
@@ -540,18 +543,20 @@ def _pose_rows(T: ArrayLike) -> tuple[FloatArray, list[list[float]]]:
         raise ConfigError(f"target pose must be a (4, 4) homogeneous transform, got {T.shape}")
     rows = T.tolist()  # plain floats: cheaper than numpy calls at this size
     (x0, y0, z0, px), (x1, y1, z1, py), (x2, y2, z2, pz) = rows[:3]
-    checks = (
-        x0 * x0 + x1 * x1 + x2 * x2 - 1.0,
-        y0 * y0 + y1 * y1 + y2 * y2 - 1.0,
-        z0 * z0 + z1 * z1 + z2 * z2 - 1.0,
-        x0 * y0 + x1 * y1 + x2 * y2,
-        x0 * z0 + x1 * z1 + x2 * z2,
-        y0 * z0 + y1 * z1 + y2 * z2,
-    )
+    tol = 1e-6  # orthonormal columns, right-handed
     handed = (x1 * y2 - x2 * y1) * z0 + (x2 * y0 - x0 * y2) * z1 + (x0 * y1 - x1 * y0) * z2
     # Written to fail on NaN (every comparison with NaN is False), so that a pose passing it
     # has a finite rotation block; then only the position is left to check.
-    if not (handed >= 0.0 and max(map(abs, checks)) <= 1e-6 and math.isfinite(px + py + pz)):
+    if not (
+        handed >= 0.0
+        and -tol <= x0 * x0 + x1 * x1 + x2 * x2 - 1.0 <= tol
+        and -tol <= y0 * y0 + y1 * y1 + y2 * y2 - 1.0 <= tol
+        and -tol <= z0 * z0 + z1 * z1 + z2 * z2 - 1.0 <= tol
+        and -tol <= x0 * y0 + x1 * y1 + x2 * y2 <= tol
+        and -tol <= x0 * z0 + x1 * z1 + x2 * z2 <= tol
+        and -tol <= y0 * z0 + y1 * z1 + y2 * z2 <= tol
+        and math.isfinite(px + py + pz)
+    ):
         if not math.isfinite(sum(map(sum, rows))):
             raise IKInfeasible("target pose is not finite (NaN or inf entries); nothing to reach")
         raise ConfigError("target pose's rotation block is not a rotation matrix")
@@ -1041,14 +1046,13 @@ class _Sample(NamedTuple):
 
 
 def _sample(q2: float, geo: _ArmGeometry) -> _Sample:
-    th2 = q2 + geo.offsets[2]
+    _, _, _, _, _, _, off2, _, _, _, _, e3a, e3a0, beta, e3g = geo.chain
+    th2 = q2 + off2
     c2 = math.cos(th2)
-    alpha = (-2.0 * geo.d4 * geo.a2) * c2 - 2.0 * geo.d4 * geo.a3
-    beta = 2.0 * geo.d2 * geo.d4
-    return _Sample(
-        q2, c2, math.sin(th2), math.atan2(alpha, beta), 1.0 / math.hypot(alpha, beta),
-        (2.0 * geo.a2 * geo.a3) * c2,
-    )
+    alpha = e3a * c2 - e3a0
+    return _record(_Sample, (
+        q2, c2, math.sin(th2), math.atan2(alpha, beta), 1.0 / math.hypot(alpha, beta), e3g * c2
+    ))
 
 
 @lru_cache(maxsize=32)
@@ -1601,9 +1605,9 @@ def _branch_search(
         x = lo2 if x_step < lo2 else (hi2 if x_step > hi2 else x_step)
         step = abs(x - a)
         if h * step * step < FAST_FTOL:  # the predicted gain, or less
-            return _BranchMinimum(
+            return _record(_BranchMinimum, (
                 best[0], a, best[2], h, n_points, lo2, hi2, seen_from, seen_to
-            )
+            ))
         if step > FAST_MAX_STEP or (other is not None and x == other[1]):
             return None
         evaluated = _branch_point(tgt, geo, x, branch, True)
@@ -1711,6 +1715,10 @@ def _elbow_range(
 
 _ELBOW_EPS = 1e-9
 """Widening [rad] of the J3 range of :func:`_elbow_signs`, for rounding."""
+_ELBOW_CHOICES = {
+    (True, True): _BOTH_ELBOWS, (True, False): (1.0,), (False, True): (-1.0,), (False, False): ()
+}
+"""The J3 arccos signs :func:`_elbow_signs` keeps, by whether (+1, -1) can be within the limits."""
 
 
 def _elbow_signs(
@@ -1736,15 +1744,15 @@ def _elbow_signs(
     if x3_hi < -1.0 or x3_lo > 1.0:  # the wrist centre is out of reach at every J2
         return ()
     acos_lo, acos_hi = math.acos(min(x3_hi, 1.0)), math.acos(max(x3_lo, -1.0))
-    signs = []
-    eps = _ELBOW_EPS
-    for sign3, t_lo, t_hi in (
-        (1.0, ph_lo + acos_lo, ph_hi + acos_hi), (-1.0, ph_lo - acos_hi, ph_hi - acos_lo)
-    ):
-        v_lo = lo3 + (t_lo - off3 - eps - lo3) % _TWO_PI  # J3 over [v_lo, v_hi], wrapped
-        if v_lo <= hi3 or v_lo + (t_hi - t_lo) + 2.0 * eps >= lo3 + _TWO_PI:
-            signs.append(sign3)
-    return tuple(signs)
+    eps, tau = _ELBOW_EPS, _TWO_PI
+    # Each sign's J3 over [v_lo, v_lo + (t_hi - t_lo)], wrapped: does it meet [lo3, hi3]?
+    t_lo, t_hi = ph_lo + acos_lo, ph_hi + acos_hi  # sign +1
+    v_lo = lo3 + (t_lo - off3 - eps - lo3) % tau
+    plus = v_lo <= hi3 or v_lo + (t_hi - t_lo) + 2.0 * eps >= lo3 + tau
+    t_lo, t_hi = ph_lo - acos_hi, ph_hi - acos_lo  # sign -1
+    v_lo = lo3 + (t_lo - off3 - eps - lo3) % tau
+    minus = v_lo <= hi3 or v_lo + (t_hi - t_lo) + 2.0 * eps >= lo3 + tau
+    return _ELBOW_CHOICES[plus, minus]
 
 
 class _Profile(NamedTuple):
@@ -1828,7 +1836,7 @@ def _solve_fast(
     """
     lower, upper, flip, grid = prof.lower, prof.upper, prof.flip, prof.grid
     x0 = min(max(qc[2], lower[2]), upper[2])
-    ctx = _Search(tgt, geo, lower, upper, qc, w, prof.lo, prof.hi)
+    ctx = _record(_Search, (tgt, geo, lower, upper, qc, w, prof.lo, prof.hi))
     elbows = _elbow_signs(tgt, geo, prof.elbow, prof.lo[3], prof.hi[3])
     start = _best_at(_sample(x0, geo), ctx, flip, math.inf, elbows)
     if start is None:  # nothing within the limits at the current J2: the nearest grid J2
@@ -1860,7 +1868,7 @@ def _solve_fast(
         return None
     dp, dr = _fk_error(q_best, geo, rows)
     if dp <= POSITION_TOLERANCE and dr <= ORIENTATION_TOLERANCE:
-        return _FastSolution(f_best, q_best, dp, dr, found.n_points)
+        return _record(_FastSolution, (f_best, q_best, dp, dr, found.n_points))
     return None
 
 
@@ -1934,10 +1942,14 @@ def _fk_error(
     (t00, t01, t02, t03), (t10, t11, t12, t13), (t20, t21, t22, t23) = rows[:3]
     e0, e1, e2 = p0 - t03, p1 - t13, p2 - t23
     dp = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+    # |R_fk - R|_F^2 (tool X, Y, Z = X, Z, -Y of frame 6); products, not ** 2 (a pow call)
+    x0, x1, x2 = x0 - t00, x1 - t10, x2 - t20
+    z0, z1, z2 = z0 - t01, z1 - t11, z2 - t21
+    y0, y1, y2 = y0 + t02, y1 + t12, y2 + t22
     e = (
-        (x0 - t00) ** 2 + (x1 - t10) ** 2 + (x2 - t20) ** 2
-        + (z0 - t01) ** 2 + (z1 - t11) ** 2 + (z2 - t21) ** 2
-        + (y0 + t02) ** 2 + (y1 + t12) ** 2 + (y2 + t22) ** 2
+        x0 * x0 + x1 * x1 + x2 * x2
+        + z0 * z0 + z1 * z1 + z2 * z2
+        + y0 * y0 + y1 * y1 + y2 * y2
     )
     return dp, 2.0 * math.asin(min(1.0, math.sqrt(e / 8.0)))
 
@@ -1981,7 +1993,8 @@ def solve_arm(
     T, rows = _pose_rows(T_armbase_tool)
     qc = np.asarray(q_current, dtype=float)
     qc_list = qc.tolist() if qc.shape == (7,) else []
-    if not qc_list or not all(map(math.isfinite, qc_list)):
+    # (a sum of floats is finite only if every term is: one call instead of seven)
+    if not qc_list or not (math.isfinite(sum(qc_list)) or all(map(math.isfinite, qc_list))):
         raise ConfigError(f"q_current must be 7 finite angles [rad], got {qc!r}")
     if weights is None:
         w, w_list = _ONES7, _ONES7_LIST
