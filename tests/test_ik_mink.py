@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from cograsp.errors import ConfigError
 from cograsp.robot import ik
 from cograsp.robot import kinematics as kin
 from cograsp.robot.ik_mink import MinkArmIK, arm_mjcf  # mink is a dev dependency: no skip
@@ -54,3 +55,18 @@ def test_mink_on_the_full_robot_model() -> None:
     T_world = kin.fk_tool_world(np.zeros(2), q_arm)
     res = solver.solve(T_world, LIMITS.clip(q_arm + 0.1))
     assert res.converged and res.position_error < 1e-3
+
+
+def test_comparison_takes_the_ratio_within_each_round() -> None:
+    """Paired rounds: one ratio per round, the speedup their median, the same success."""
+    from cograsp.robot.ik_mink import compare_on_random_targets
+
+    c = compare_on_random_targets(n=20, seed=3, start="near", rounds=3)
+    assert len(c.round_speedups) == 3
+    assert c.speedup == float(np.median(c.round_speedups))
+    assert min(c.round_speedups) <= c.speedup <= max(c.round_speedups)
+    assert c.analytic_success == 1.0 and c.mink_success > 0.5
+    one = compare_on_random_targets(n=20, seed=3, start="near", with_mink=False)
+    assert one.round_speedups == () and np.isnan(one.speedup)
+    with pytest.raises(ConfigError, match="rounds"):
+        compare_on_random_targets(n=5, rounds=0)

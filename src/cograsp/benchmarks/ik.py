@@ -19,6 +19,10 @@ from typing import Any
 from cograsp.benchmarks import register
 
 N_TARGETS = 1000
+NEAR_ROUNDS = 3
+"""Paired rounds of the near-start comparison (both solvers' passes, order alternating; the
+speedup is the median of the rounds' ratios). The home start runs one round: mink's pass
+takes about 10 s there."""
 
 
 def _compare(quick: bool) -> dict[str, Any]:
@@ -27,8 +31,10 @@ def _compare(quick: bool) -> dict[str, Any]:
     n = 100 if quick else N_TARGETS
     out: dict[str, Any] = {}
     for start in ("near", "home"):
+        rounds = NEAR_ROUNDS if start == "near" and not quick else 1
         try:
-            c = compare_on_random_targets(n=n, seed=0, start=start, with_mink=True)
+            c = compare_on_random_targets(n=n, seed=0, start=start, with_mink=True,
+                                          rounds=rounds)
             mink_ok = True
         except Exception as exc:  # mink is an extra: report without it
             c = compare_on_random_targets(n=n, seed=0, start=start, with_mink=False)
@@ -66,6 +72,7 @@ def ik_solve_us(quick: bool) -> dict[str, Any]:
             "unit": "us",
         },
         "speedup": near.speedup,
+        "round_speedups": list(near.round_speedups),
         "home_start_speedup": home.speedup,
     }
 

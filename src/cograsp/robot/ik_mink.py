@@ -278,9 +278,10 @@ START_NOISE = 0.2
 class IKComparison:
     """Analytic IK against mink on the same random reachable targets.
 
-    *_median_us: median wall time per solve [us]; *_success: fraction of targets solved within
-    limits, 1 mm and 0.5 deg; mink_* are NaN when mink was not run. speedup: mink / analytic
-    median time.
+    *_median_us: median wall time per solve [us] (with several rounds, the median of the
+    rounds' medians); *_success: fraction of targets solved within limits, 1 mm and 0.5 deg;
+    mink_* are NaN when mink was not run. speedup: mink / analytic median time, the median of
+    the rounds' ratios; round_speedups: each round's ratio.
     """
 
     n_targets: int
@@ -289,6 +290,7 @@ class IKComparison:
     mink_median_us: float
     mink_success: float
     speedup: float
+    round_speedups: tuple[float, ...] = ()
 
 
 def compare_on_random_targets(
@@ -298,6 +300,7 @@ def compare_on_random_targets(
     with_mink: bool = True,
     n_mink: int | None = None,
     start: str = "near",
+    rounds: int = 1,
 ) -> IKComparison:
     """Benchmark: targets by FK of random joint vectors within the calibrated limits.
 
@@ -308,8 +311,13 @@ def compare_on_random_targets(
     targets. Each solver runs over the targets back to back and is verified afterwards, as a
     caller solving one target after another would see it (mink's loop already was: its
     checks are in the solve; interleaving our FK check between our solves made each of them
-    about 35 % slower).
+    about 35 % slower). With ``rounds`` > 1 the two passes are repeated, their order
+    alternating, and the ratio is taken within each round: on a shared machine the load
+    changes between passes of a second or so, and a ratio of passes made side by side follows
+    the solvers, not the load.
     """
+    if rounds < 1:
+        raise ConfigError(f"rounds must be >= 1, got {rounds}")
     limits = arm_limits()
     rng = np.random.default_rng(seed)
     Q = rng.uniform(limits.lower, limits.upper, size=(n, 7))
@@ -318,25 +326,28 @@ def compare_on_random_targets(
     noise = rng.normal(0.0, START_NOISE, Q.shape)
     starts = np.clip(Q + noise if start == "near" else 0.0 * Q, limits.lower, limits.upper)
     targets = fk_arm_batch(Q, side)
-    times, found = [], []
-    for T, qc in zip(targets, starts, strict=True):
-        t0 = time.perf_counter()
-        try:
-            q = solve_arm(T, qc, limits, side).q
-        except IKInfeasible:
-            q = None
-        times.append(time.perf_counter() - t0)
-        found.append(q)
-    ok = 0
-    for T, q in zip(targets, found, strict=True):
-        if q is not None:
-            dp, dr = pose_error(kinematics.fk_arm(q, side), T)
-            ok += dp < SUCCESS_POSITION and dr < SUCCESS_ORIENTATION and limits.contains(q)
-    a_us, a_ok = 1e6 * float(np.median(times)), ok / n
-    m_us = m_ok = math.nan
-    if with_mink:
-        solver = MinkArmIK(side=side, limits=limits)
-        k = n if n_mink is None else min(n, n_mink)
+    k = n if n_mink is None else min(n, n_mink)
+    solver = MinkArmIK(side=side, limits=limits) if with_mink else None
+
+    def analytic_pass() -> tuple[float, float]:
+        times, found = [], []
+        for T, qc in zip(targets, starts, strict=True):
+            t0 = time.perf_counter()
+            try:
+                q = solve_arm(T, qc, limits, side).q
+            except IKInfeasible:
+                q = None
+            times.append(time.perf_counter() - t0)
+            found.append(q)
+        ok = 0
+        for T, q in zip(targets, found, strict=True):
+            if q is not None:
+                dp, dr = pose_error(kinematics.fk_arm(q, side), T)
+                ok += dp < SUCCESS_POSITION and dr < SUCCESS_ORIENTATION and limits.contains(q)
+        return 1e6 * float(np.median(times)), ok / n
+
+    def mink_pass() -> tuple[float, float]:
+        assert solver is not None
         m_times, m_good = [], 0
         for T, qc in zip(targets[:k], starts[:k], strict=True):
             res = solver.solve(T, qc)
@@ -346,5 +357,20 @@ def compare_on_random_targets(
                 and res.orientation_error < SUCCESS_ORIENTATION
                 and limits.contains(res.q, tol=1e-6)
             )
-        m_us, m_ok = 1e6 * float(np.median(m_times)), m_good / k
-    return IKComparison(n, a_us, a_ok, m_us, m_ok, m_us / a_us)
+        return 1e6 * float(np.median(m_times)), m_good / k
+
+    a_us, m_us, ratios = [], [], []
+    a_ok = m_ok = math.nan
+    for r in range(rounds):
+        if solver is not None and r % 2 == 1:
+            m, m_ok = mink_pass()
+        a, a_ok = analytic_pass()
+        if solver is not None and r % 2 == 0:
+            m, m_ok = mink_pass()
+        a_us.append(a)
+        if solver is not None:
+            m_us.append(m)
+            ratios.append(m / a)
+    mink_us = float(np.median(m_us)) if m_us else math.nan
+    speedup = float(np.median(ratios)) if ratios else math.nan
+    return IKComparison(n, float(np.median(a_us)), a_ok, mink_us, m_ok, speedup, tuple(ratios))
