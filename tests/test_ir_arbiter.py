@@ -129,6 +129,31 @@ def test_first_detection_is_logged_with_its_time() -> None:
     assert (3 / 30.0, "object_detected") in arb.events  # type: ignore[attr-defined]
 
 
+def test_engagement_levels_the_side_orientation_at_every_ratio() -> None:
+    """On first detection the goal takes the square side orientation (palm normal +y, level)
+    at r = 0 as at r > 0: the pure assistance's slew shortening must not drop the levelling
+    (it kept the teleoperated tilt and heading at r = 0 alone)."""
+    from cograsp.robot.kinematics import fk_chest
+
+    def palm_normal(q: np.ndarray) -> np.ndarray:
+        return (fk_chest(np.zeros(2))[:3, :3] @ fk_arm(q)[:3, :3])[:, 1]
+
+    for ratio in (0.0, 1.0):
+        sensors = FakeSensors(NOTHING)
+        station, robot = _station(sensors, ratio=ratio)
+        for k in range(10):
+            sensors.readings = NOTHING if k < 3 else FACE  # teleoperated, then detection
+            t = k / 30.0
+            station.receive(OperatorCommand(t, k, {"right": Q4}, {"right": False}), t)
+            station.tick(t)
+            if k == 2:
+                y0 = palm_normal(robot.q)  # the teleoperated hand: tilted and yawed
+                assert abs(y0[2]) > 0.1 and abs(y0[0]) > 0.1
+        assert station.arbiter.engaged  # type: ignore[attr-defined]
+        np.testing.assert_allclose(palm_normal(robot.q), (0.0, 1.0, 0.0), atol=0.02,
+                                   err_msg=f"r = {ratio}")
+
+
 def test_level_side_orientation_makes_the_palm_normal_horizontal() -> None:
     """A side pose tilted 15 deg is levelled: palm normal horizontal, x_tool straight down."""
     from scipy.spatial.transform import Rotation

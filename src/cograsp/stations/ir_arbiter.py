@@ -206,7 +206,8 @@ class IRArbiter:
         ik_iterations: DLS iterations per cycle (the fallback when the analytic IK fails).
         level_on_engage: on engagement, hold the tool at the side orientation nearest the
             teleoperated one (see :func:`level_side_orientation`) rather than at whatever
-            tilt the operator's arm posture gave it.
+            tilt the operator's arm posture gave it, for every r (the arm turns there at its
+            slew rate; see the engagement note in :meth:`step`).
         rotation_centre_tool: (3,) point [m, tool frame] the roll/yaw increments turn the
             hand about (default: sensor 2's optical origin on the right hand).
         side_heading_world: with ``level_on_engage``, the palm normal's heading [world] held
@@ -303,7 +304,8 @@ class IRArbiter:
         self.last_output = out
         self._log_events(t, out)
 
-        if not self.engaged and out.phase is not AssistPhase.TELEOP:
+        engaging = not self.engaged and out.phase is not AssistPhase.TELEOP
+        if engaging:
             # First detection: from here on the combined system (Fig. 2.24) at the last goal.
             assert self._q_goal is not None
             self._engage(t, self._q_goal, self._R_world_armbase(station))
@@ -342,8 +344,14 @@ class IRArbiter:
             self._T_des = _step_pose(T_prev, dp_tel + s * dp_ir, s * rv, c)
             q_next, qt_next = self._follow(self._T_des, side)
             over = self._slew_ratio(q_next, qt_next, dt)
-            if over > 1.0 and out.lambda_ir >= 1.0:
-                # Pure assistance whose path bends in joint space: shorten there.
+            if over > 1.0 and out.lambda_ir >= 1.0 and not engaging:
+                # Pure assistance whose path bends in joint space: shorten there. Not on the
+                # engagement cycle: there the step also carries the one-off jump of xi to the
+                # levelled side orientation (``level_on_engage``), which goes to the arm goal
+                # whole, as for every r > 0, and the slew-limited arm turns there in a few
+                # cycles. Shortened, xi := one slew step of it, and the levelling was lost for
+                # the rest of the trial at r = 0 alone (table-3.4: r = 0 kept the teleoperated
+                # tilt, palm normal 12-14 deg down, where r = 0.5-inf levelled it).
                 q_next = self._q_goal + (q_next - self._q_goal) / over
                 qt_next = self._q_torso + (qt_next - self._q_torso) / over
                 # xi := what the shortened step reaches, in the current torso goal's arm base
