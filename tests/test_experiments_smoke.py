@@ -54,3 +54,48 @@ def test_repeats_must_be_positive() -> None:
     exp = next(e for e in all_experiments() if e.id == "table-3.5")
     with pytest.raises(ConfigError, match="repeats"):
         trial_specs(exp, quick=True, seed=0, repeats=0)
+
+
+def test_paired_trials_share_a_seed_across_the_condition() -> None:
+    """table-3.4 pairs by (subject, kind, k): one seed per pair at every r; pairs differ."""
+    exp = next(e for e in all_experiments() if e.id == "table-3.4")
+    assert exp.paired_by == ("subject", "kind", "k")
+    specs = trial_specs(exp, quick=False, seed=7)
+    by_pair: dict[tuple[str, str, int], set[int]] = {}
+    rs: dict[tuple[str, str, int], set[str]] = {}
+    for sp in specs:
+        key = (sp.params["subject"], sp.params["kind"], sp.params["k"])
+        by_pair.setdefault(key, set()).add(sp.seed)
+        rs.setdefault(key, set()).add(sp.params["r"])
+    assert all(len(v) == 1 for v in by_pair.values())
+    assert all(len(v) == 5 for v in rs.values())  # every r meets the pair's seed
+    assert len({next(iter(v)) for v in by_pair.values()}) == len(by_pair)
+    assert trial_specs(exp, quick=False, seed=8)[0].seed != specs[0].seed
+
+
+def test_pairing_by_a_missing_key_is_a_config_error() -> None:
+    """A paired_by key the plan lacks is named in a ConfigError."""
+    from dataclasses import replace
+
+    from cograsp.errors import ConfigError
+
+    exp = next(e for e in all_experiments() if e.id == "table-3.5")
+    with pytest.raises(ConfigError, match="no_such_key"):
+        trial_specs(replace(exp, paired_by=("no_such_key",)), quick=True, seed=0)
+
+
+def test_table_3_4_counts_the_discordant_pairs() -> None:
+    """paired_vs_r0: pairs that only r grasped against pairs that only r = 0 grasped."""
+    exp = next(e for e in all_experiments() if e.id == "table-3.4")
+
+    def grasp(r: str, k: int, ok: bool) -> dict[str, object]:
+        return {"params": {"subject": "subject1", "r": r, "kind": "grasp", "k": k},
+                "success": ok, "effort_m_s": 1.0}
+
+    trials = [grasp("0", 0, True), grasp("1", 0, False), grasp("0", 1, False),
+              grasp("1", 1, True), grasp("0", 2, False), grasp("1", 2, True),
+              grasp("inf", 0, True)]
+    paired = exp.summarise(trials)["paired_vs_r0"]
+    assert paired["1"] == {"only_r": 2, "only_r0": 1, "pairs": 3}
+    assert paired["inf"] == {"only_r": 0, "only_r0": 0, "pairs": 1}
+    assert paired["2"]["pairs"] == 0

@@ -37,7 +37,11 @@ class Experiment:
     plan(quick) -> list of trial parameter dicts (seeds are added by the runner);
     run_trial(params, seed) -> JSON-able dict (runs in a worker process);
     summarise(trials) -> the ``measured`` object, same shape as ``thesis``;
-    figure(result, path) -> writes a PNG.
+    figure(result, path) -> writes a PNG;
+    paired_by: plan keys whose values make a pair: trials that agree on all of them share a
+    seed (common random numbers: the conditions that differ in the other keys then meet the
+    same placements, people and noise, so their differences come from the condition). Empty:
+    every trial its own seed.
     """
 
     id: str
@@ -48,6 +52,7 @@ class Experiment:
     run_trial: Callable[[JSON, int], JSON]
     summarise: Callable[[list[JSON]], JSON]
     figure: Callable[[JSON, Path], None]
+    paired_by: tuple[str, ...] = ()
 
 
 EXPERIMENTS: dict[str, Experiment] = {}

@@ -1,7 +1,8 @@
 """Runs registered experiments: trials in a process pool, a progress bar, JSON and a figure.
 
-Each trial gets its own seed from ``numpy.random.SeedSequence(seed)``, so a run is deterministic
-for a seed whatever the number of workers. The output ``DIR/<id>.json`` holds ``thesis`` (the
+Each trial gets its own seed from ``numpy.random.SeedSequence(seed)`` (or shares it with the
+trials it is paired with, ``Experiment.paired_by``), so a run is deterministic for a seed
+whatever the number of workers. The output ``DIR/<id>.json`` holds ``thesis`` (the
 thesis' figures), ``measured`` (same shape), ``trials`` and ``seed``; ``DIR/<id>.png`` is the
 figure.
 """
@@ -38,7 +39,21 @@ def trial_specs(exp: Experiment, quick: bool, seed: int,
     if repeats is not None and repeats < 1:
         raise ConfigError(f"repeats must be >= 1, got {repeats}")
     params = list(exp.plan(quick))
-    seeds = np.random.SeedSequence(seed).generate_state(len(params), dtype=np.uint32)
+    if exp.paired_by:
+        # One seed per pair, pairs numbered in the order they first appear in the plan.
+        missing = [k for k in exp.paired_by if any(k not in p for p in params)]
+        if missing:
+            raise ConfigError(f"experiment {exp.id!r} pairs trials by {missing}, which some "
+                              "trials of its plan lack")
+        keys = [tuple(repr(p[k]) for k in exp.paired_by) for p in params]
+        pair_index: dict[tuple[str, ...], int] = {}
+        for key in keys:
+            pair_index.setdefault(key, len(pair_index))
+        pair_seeds = np.random.SeedSequence(seed).generate_state(len(pair_index),
+                                                                 dtype=np.uint32)
+        seeds = [pair_seeds[pair_index[key]] for key in keys]
+    else:
+        seeds = list(np.random.SeedSequence(seed).generate_state(len(params), dtype=np.uint32))
     specs = [
         TrialSpec(i, dict(p), int(s)) for i, (p, s) in enumerate(zip(params, seeds, strict=True))
     ]

@@ -15,9 +15,14 @@ per r in randomised order, unaware of r. Measures:
   phi_f, averaged over subjects; r* = argmin phi (thesis: about 1).
 
 Each trial is :func:`cograsp.scenarios.ir.run_ir_session` with a live simulated operator
-(:mod:`cograsp.operator.subjects`, calibrated on full teleoperation only). The trial order is
-randomised by the experiment's seed (trials are independent simulations, so the order changes
-only which seed each trial gets, as the thesis' order changes only which session).
+(:mod:`cograsp.operator.subjects`, calibrated on full teleoperation only). Trials are paired
+across r (``paired_by``): a subject's k-th grasp (or withdrawal) has the same seed, so the
+same can placement, depth misjudgement and noise draws, at every r, and the columns differ by
+r alone (the thesis fixed the can and the start, 3.4.2; without pairing each cell met its own
+placements and biases, and the standard error of a difference of two cells of 50 was about 9
+points). ``paired_vs_r0`` counts the pairs that only r or only r = 0 grasped. The plan's
+order is still randomised by ORDER_SEED, as the thesis randomised r; trials are independent
+simulations, so the order changes nothing else.
 """
 
 from __future__ import annotations
@@ -129,7 +134,26 @@ def _summarise(trials: list[dict[str, Any]]) -> dict[str, Any]:
     valid = {r: v for r, v in phi_mean.items() if v is not None}
     return {"success": success, "trials": n, "effort_m_s": e_mean, "e_f_m": ef_mean,
             "phi": phi_mean, "phi_sd": phi_sd,
-            "r_optimal": min(valid, key=valid.__getitem__) if valid else None}
+            "r_optimal": min(valid, key=valid.__getitem__) if valid else None,
+            "paired_vs_r0": _paired_vs_r0(trials)}
+
+
+def _paired_vs_r0(trials: list[dict[str, Any]]) -> dict[str, dict[str, int]]:
+    """For each r != 0, over the grasp pairs (subject, k) run at both r and 0: how many only
+    r grasped and how many only r = 0 grasped (the discordant pairs of a McNemar test)."""
+    won: dict[tuple[str, int], dict[str, bool]] = {}
+    for t in trials:
+        p = t["params"]
+        if p["kind"] == "grasp":
+            won.setdefault((p["subject"], p["k"]), {})[p["r"]] = bool(t["success"])
+    out = {}
+    for r in RATIOS:
+        if r == "0":
+            continue
+        both = [w for w in won.values() if r in w and "0" in w]
+        out[r] = {"only_r": sum(w[r] and not w["0"] for w in both),
+                  "only_r0": sum(w["0"] and not w[r] for w in both), "pairs": len(both)}
+    return out
 
 
 def _figure(doc: dict[str, Any], path: Path) -> None:
@@ -173,5 +197,6 @@ TABLE_3_4 = register(
         run_trial=_run,
         summarise=_summarise,
         figure=_figure,
+        paired_by=("subject", "kind", "k"),
     )
 )
