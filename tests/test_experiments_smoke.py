@@ -99,3 +99,14 @@ def test_table_3_4_counts_the_discordant_pairs() -> None:
     assert paired["1"] == {"only_r": 2, "only_r0": 1, "pairs": 3}
     assert paired["inf"] == {"only_r": 0, "only_r0": 0, "pairs": 1}
     assert paired["2"]["pairs"] == 0
+
+
+def test_pairing_keys_treat_equal_values_alike() -> None:
+    """A numpy scalar pairs with the Python value it equals; dicts regardless of key order."""
+    import numpy as np
+
+    from cograsp.experiments.runner import _pair_value
+
+    assert _pair_value(np.int64(3)) == _pair_value(3)
+    assert _pair_value({"a": 1, "b": 2}) == _pair_value({"b": 2, "a": 1})
+    assert _pair_value("1") != _pair_value(1)

@@ -45,7 +45,7 @@ def trial_specs(exp: Experiment, quick: bool, seed: int,
         if missing:
             raise ConfigError(f"experiment {exp.id!r} pairs trials by {missing}, which some "
                               "trials of its plan lack")
-        keys = [tuple(repr(p[k]) for k in exp.paired_by) for p in params]
+        keys = [tuple(_pair_value(p[k]) for k in exp.paired_by) for p in params]
         pair_index: dict[tuple[str, ...], int] = {}
         for key in keys:
             pair_index.setdefault(key, len(pair_index))
@@ -64,6 +64,13 @@ def trial_specs(exp: Experiment, quick: bool, seed: int,
         return next((int(p[k]) for k in REPEAT_KEYS if k in p), 0)
 
     return [sp for sp in specs if repeat_of(sp.params) < repeats]
+
+
+def _pair_value(v: Any) -> str:
+    """A plan value as a pairing key: equal values give equal keys (a numpy scalar counts as
+    its Python value; dicts regardless of key order)."""
+    return json.dumps(v.item() if isinstance(v, np.generic) else v, sort_keys=True,
+                      default=repr)
 
 
 def _run_one(exp_id: str, spec: TrialSpec) -> tuple[int, dict[str, Any]]:

@@ -22,7 +22,8 @@ r alone (the thesis fixed the can and the start, 3.4.2; without pairing each cel
 placements and biases, and the standard error of a difference of two cells of 50 was about 9
 points). ``paired_vs_r0`` counts the pairs that only r or only r = 0 grasped. The plan's
 order is still randomised by ORDER_SEED, as the thesis randomised r; trials are independent
-simulations, so the order changes nothing else.
+simulations, so the order decides only which seed each pair gets (pairs are numbered as they
+first appear in the plan).
 """
 
 from __future__ import annotations

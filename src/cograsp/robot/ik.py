@@ -118,7 +118,9 @@ _ONES7.setflags(write=False)
 _ONES7_LIST = [1.0] * 7
 _record = tuple.__new__
 """_record(Cls, (v0, v1, ...)) builds the NamedTuple Cls(v0, v1, ...) without its generated
-Python __new__ (half the cost; for the records every fast-path solve builds)."""
+Python __new__ (half the cost; for the records every fast-path solve builds). Nothing checks
+the field count: a caller passes every field, in order (a field added to _Target, _Sample,
+_Search, _BranchMinimum or _FastSolution must be added at its _record call too)."""
 
 
 # --------------------------------------------------------------------------------------------

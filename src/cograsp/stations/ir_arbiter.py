@@ -305,6 +305,7 @@ class IRArbiter:
         self._log_events(t, out)
 
         engaging = not self.engaged and out.phase is not AssistPhase.TELEOP
+        levelling = engaging and self.level_on_engage  # this step carries the levelling
         if engaging:
             # First detection: from here on the combined system (Fig. 2.24) at the last goal.
             assert self._q_goal is not None
@@ -344,7 +345,7 @@ class IRArbiter:
             self._T_des = _step_pose(T_prev, dp_tel + s * dp_ir, s * rv, c)
             q_next, qt_next = self._follow(self._T_des, side)
             over = self._slew_ratio(q_next, qt_next, dt)
-            if over > 1.0 and out.lambda_ir >= 1.0 and not engaging:
+            if over > 1.0 and out.lambda_ir >= 1.0 and not levelling:
                 # Pure assistance whose path bends in joint space: shorten there. Not on the
                 # engagement cycle: there the step also carries the one-off jump of xi to the
                 # levelled side orientation (``level_on_engage``), which goes to the arm goal
