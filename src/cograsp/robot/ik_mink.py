@@ -362,13 +362,14 @@ def compare_on_random_targets(
     a_us, m_us, ratios = [], [], []
     a_ok = m_ok = math.nan
     for r in range(rounds):
-        if solver is not None and r % 2 == 1:
-            m, m_ok = mink_pass()
-        a, a_ok = analytic_pass()
-        if solver is not None and r % 2 == 0:
-            m, m_ok = mink_pass()
+        passes = [analytic_pass] if solver is None else [analytic_pass, mink_pass]
+        if r % 2 == 1:
+            passes.reverse()  # the order alternates between rounds
+        results = {f: f() for f in passes}
+        a, a_ok = results[analytic_pass]
         a_us.append(a)
         if solver is not None:
+            m, m_ok = results[mink_pass]
             m_us.append(m)
             ratios.append(m / a)
     mink_us = float(np.median(m_us)) if m_us else math.nan
