@@ -25,7 +25,7 @@ def test_plan_uses_the_test_split_by_default():
 def test_sweep_refuses_an_unknown_split():
     """--set split=train is refused with the valid splits named."""
     exp = EXPERIMENTS.get("objects-unseen")
-    with pytest.raises(ConfigError, match="dev, test, holdout, holdout2, all"):
+    with pytest.raises(ConfigError, match="dev, test, holdout, holdout2, holdout3, all"):
         exp.sweep(False, PlanOverrides((("split", ("train",)),)))  # type: ignore[misc]
 
 
@@ -57,3 +57,15 @@ def test_sweep_plans_the_holdout2_split():
     names = {t["object"] for t in plan}
     assert names == {o.name for o in eval_objects("holdout2")} and len(names) == 13
     assert names.isdisjoint(o.name for o in eval_objects("holdout"))
+
+
+def test_sweep_plans_the_holdout3_split():
+    """--set split=holdout3 plans the round-6 holdout objects only, 26, none seen before."""
+    from cograsp.grasping.eval_set import eval_objects
+
+    exp = EXPERIMENTS.get("objects-unseen")
+    plan = exp.sweep(False, PlanOverrides((("split", ("holdout3",)),)))  # type: ignore[misc]
+    names = {t["object"] for t in plan}
+    assert names == {o.name for o in eval_objects("holdout3")} and len(names) == 26
+    seen = {o.name for s in ("dev", "test", "holdout", "holdout2") for o in eval_objects(s)}
+    assert names.isdisjoint(seen)

@@ -1,4 +1,5 @@
-"""Draw the evaluation set's ``holdout`` and ``holdout2`` splits (issue 19, rounds 3 and 4), by the
+"""Draw the evaluation set's ``holdout``, ``holdout2`` and ``holdout3`` splits (issue 19, rounds 3, 4
+and 6), by the
 set's documented rule.
 
 The rule (docs/objects.md, "The evaluation set"): pybullet_data/random_urdfs ids in the order
@@ -6,7 +7,7 @@ of ``numpy.random.default_rng(19).permutation(1000)``, keeping those whose URDF 
 scale 0.015 and mass 0.1 kg and that import within the size limits (cograsp.grasping.meshes:
 MIN_EXTENT_M..MAX_EXTENT_M). The first 20 kept are the dev and test objects, the next 13 the
 ``holdout`` split (round 3); ``--split holdout2`` continues after those 33 until 13 more are
-kept (round 4). It prints the ids, the skipped ones with why, and the manifest entries;
+kept (round 4), ``--split holdout3`` after those 46 until 26 more (round 6). It prints the ids, the skipped ones with why, and the manifest entries;
 ``--copy`` copies the .obj files beside the others.
 
     python tools/draw_holdout.py /tmp/meshes_dl/pb/pybullet_data/random_urdfs \
@@ -31,8 +32,9 @@ from cograsp.grasping.meshes import import_object
 SEED = 19  # docs/objects.md: the draw's seed
 POOL = 1000  # pybullet_data/random_urdfs holds ids 000..999
 # kept before each split is drawn: dev + test pybullet objects (20), then holdout's 13 too
-ALREADY_KEPT = {"holdout": 20, "holdout2": 33}
-HOLDOUT_N = 13  # as many as each of dev and test
+ALREADY_KEPT = {"holdout": 20, "holdout2": 33, "holdout3": 46}
+# as many as each of dev and test; holdout3 (round 6) twice that, for a narrower interval
+HOLDOUT_N = {"holdout": 13, "holdout2": 13, "holdout3": 26}
 SCALE = 0.015  # the URDFs' mesh scale
 MASS_KG = 0.1  # the URDFs' mass
 SOURCE = "pybullet 3.2.7 (PyPI wheel): pybullet_data/random_urdfs/{i}/{i}.obj"
@@ -69,7 +71,7 @@ def main() -> None:
         n_ok += 1
         if n_ok > ALREADY_KEPT[args.split]:
             kept.append(ident)
-        if len(kept) == HOLDOUT_N:
+        if len(kept) == HOLDOUT_N[args.split]:
             break
     print(f"{args.split} ids:", " ".join(kept))
     entries = []

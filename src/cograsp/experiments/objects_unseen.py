@@ -9,8 +9,9 @@ the same seeds (paired by object, placement and repeat). Reported: success, fail
 time to grasp (the last close's start). Target (issue): >= 70 % of test-set trials held.
 The development split is what the assistance was tuned on: ``--set split=dev``; the
 ``holdout`` split (``--set split=holdout``, drawn in round 3 before its tuning) and the
-``holdout2`` split (``--set split=holdout2``, drawn in round 4 before its tuning) are each run
-once with the settings frozen.
+``holdout2`` split (``--set split=holdout2``, drawn in round 4 before its tuning) and the
+``holdout3`` split (``--set split=holdout3``, 26 objects, drawn in round 6 before its tuning)
+are each run once with the settings frozen.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ def _plan(quick: bool, split: str = "test") -> list[dict[str, Any]]:
 
 
 def _sweep(quick: bool, overrides: Any) -> list[dict[str, Any]]:
-    """``--set split=dev`` (or test, holdout, holdout2, all): the plan on another split of the
+    """``--set split=dev`` (or test, holdout, holdout2, holdout3, all): the plan on another split of the
     evaluation set."""
     from cograsp.errors import ConfigError
     from cograsp.grasping.eval_set import SPLITS
