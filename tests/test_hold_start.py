@@ -40,9 +40,11 @@ def test_table_module_side_rotation_is_the_side_approach():
 
 
 def test_clearance_raises_the_start_over_a_mid_height_object():
-    """The 6 cm cube's centred start (palm edge in the table) is raised to clear it."""
-    plain = ir_start_pose("cube", P_TABLE, centred=True)
-    start = ir_start_pose("cube", P_TABLE, centred=True, table_clearance=True)
+    """The 6 cm cube held 1 cm over the table: its centred start (palm edge in the table) is
+    raised to clear it."""
+    p = P_TABLE + np.array([0.0, 0.0, 0.01])
+    plain = ir_start_pose("cube", p, centred=True)
+    start = ir_start_pose("cube", p, centred=True, table_clearance=True)
     assert plain.T_world_tool[2, 3] - HAND_BELOW_TOOL_M < TABLE_TOP_Z
     low = start.T_world_tool[2, 3] - HAND_BELOW_TOOL_M
     assert low == pytest.approx(TABLE_TOP_Z + TABLE_CLEARANCE_M)
@@ -56,11 +58,13 @@ def test_default_start_is_unchanged():
     assert np.allclose(a.T_world_tool[:3, :3], approach_rotation("side"))
 
 
-def test_short_object_gets_the_tilted_start():
-    """An object below the raised sensors is approached with the palm tilted down."""
-    start = ir_start_pose("tape", P_TABLE, centred=True, table_clearance=True)  # 4.8 cm
-    palm_normal = start.T_world_tool[:3, 1]
-    assert palm_normal[2] < -0.5  # looking down toward the table
+def test_objects_on_the_table_get_the_tilted_start():
+    """Every object standing on the table, short (the 4.8 cm tape) or tall (the 12 cm can), is
+    approached with the palm tilted down (round 6; only short ones before)."""
+    for name in ("tape", "can"):
+        start = ir_start_pose(name, P_TABLE, centred=True, table_clearance=True)
+        palm_normal = start.T_world_tool[:3, 1]
+        assert palm_normal[2] < -0.5, name  # looking down toward the table
 
 
 def test_handover_start_is_not_tilted():

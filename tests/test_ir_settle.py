@@ -68,21 +68,23 @@ def test_settle_lets_a_tipping_object_come_to_rest():
     assert s.at_rest and s.tilt_rad > np.deg2rad(20.0)
 
 
-def test_face_the_object_puts_sensor_2_its_depth_from_the_surface():
-    """After face_the_object, sensor 2's ray meets the tipped can START_DEPTH_M away."""
+def test_settled_object_gets_the_tilted_start_that_sees_it():
+    """A can lying tipped 0, 60 or 90 deg gets the tilted start from its settled box (round 6:
+    every object standing on the table), and sensor 2's ray meets it inside [l1, l2]."""
     import mujoco
 
-    from cograsp.scenarios.ir import START_DEPTH_M
-    from cograsp.scenarios.ir_settle import face_the_object, object_world_bounds
+    from cograsp.robot.hand import IR_RANGE_MAX_M, IR_RANGE_MIN_M
+    from cograsp.scenarios.ir_settle import object_world_bounds
     from cograsp.sim.world import GEOM_GROUPS
 
-    w = _tipped_world(60.0)
-    lo, hi = object_world_bounds(w.model, w.data, w.model.body("obj_can").id)
-    T0 = ir_start_pose("can", P_TABLE, centred=True, table_clearance=True,
-                       bounds=(lo, hi)).T_world_tool
-    T = face_the_object(w, "obj_can", T0)
-    groups = np.zeros(6, dtype=np.uint8)
-    groups[GEOM_GROUPS["object"]] = 1
-    dist = mujoco.mj_ray(w.model, w.data, T[:3, :3] @ TOOL_S2 + T[:3, 3], T[:3, 1].copy(),
-                         groups, 0, -1, np.zeros(1, dtype=np.int32))
-    assert dist == pytest.approx(START_DEPTH_M, abs=1e-6)
+    for tilt in (0.0, 60.0, 90.0):
+        w = _tipped_world(tilt)
+        lo, hi = object_world_bounds(w.model, w.data, w.model.body("obj_can").id)
+        T = ir_start_pose("can", P_TABLE, centred=True, table_clearance=True,
+                          bounds=(lo, hi)).T_world_tool
+        assert T[2, 1] < -0.5, tilt  # the palm normal looks down at the object
+        groups = np.zeros(6, dtype=np.uint8)
+        groups[GEOM_GROUPS["object"]] = 1
+        dist = mujoco.mj_ray(w.model, w.data, T[:3, :3] @ TOOL_S2 + T[:3, 3],
+                             T[:3, 1].copy(), groups, 0, -1, np.zeros(1, dtype=np.int32))
+        assert IR_RANGE_MIN_M < dist < IR_RANGE_MAX_M, tilt

@@ -1,17 +1,17 @@
-"""Draw the evaluation set's ``holdout``, ``holdout2`` and ``holdout3`` splits (issue 19, rounds 3, 4
-and 6), by the
-set's documented rule.
+"""Draw the evaluation set's ``holdout``, ``holdout2`` and ``holdout3`` splits (issue 19, rounds 3,
+4 and 6), by the set's documented rule.
 
 The rule (docs/objects.md, "The evaluation set"): pybullet_data/random_urdfs ids in the order
 of ``numpy.random.default_rng(19).permutation(1000)``, keeping those whose URDF gives the
 scale 0.015 and mass 0.1 kg and that import within the size limits (cograsp.grasping.meshes:
 MIN_EXTENT_M..MAX_EXTENT_M). The first 20 kept are the dev and test objects, the next 13 the
 ``holdout`` split (round 3); ``--split holdout2`` continues after those 33 until 13 more are
-kept (round 4), ``--split holdout3`` after those 46 until 26 more (round 6). It prints the ids, the skipped ones with why, and the manifest entries;
-``--copy`` copies the .obj files beside the others.
+kept (round 4), ``--split holdout3`` after those 46 until 26 more (round 6). It prints the ids,
+the skipped ones with why, and the manifest entries; ``--copy`` copies the .obj files beside
+the others.
 
     python tools/draw_holdout.py /tmp/meshes_dl/pb/pybullet_data/random_urdfs \
-        [--split holdout2] [--copy]
+        [--split holdout3] [--copy]
 """
 
 from __future__ import annotations

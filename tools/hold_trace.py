@@ -48,7 +48,7 @@ def main() -> None:
     ap.add_argument("--every", type=int, default=5)
     ap.add_argument("--placement", default="table")
     a = ap.parse_args()
-    dev = PlanOverrides(values=(("split", ("dev",)),))
+    dev = PlanOverrides(values=(("split", ("dev", "test", "holdout", "holdout2")),))
     specs = {s.params["object"]: s for s in trial_specs(OBJECTS_UNSEEN, False, 0, None, dev)
              if s.params["assistance"] == "holds" and s.params["repeat"] == 0
              and s.params["placement"] == a.placement}

@@ -44,8 +44,8 @@ def _plan(quick: bool, split: str = "test") -> list[dict[str, Any]]:
 
 
 def _sweep(quick: bool, overrides: Any) -> list[dict[str, Any]]:
-    """``--set split=dev`` (or test, holdout, holdout2, holdout3, all): the plan on another split of the
-    evaluation set."""
+    """``--set split=dev`` (or test, holdout, holdout2, holdout3, all): the plan on another split
+    of the evaluation set."""
     from cograsp.errors import ConfigError
     from cograsp.grasping.eval_set import SPLITS
 

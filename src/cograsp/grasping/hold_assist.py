@@ -22,7 +22,7 @@ assistance decides from what the sensors have seen during the approach instead:
   wide object, ``pinch`` (thumb opposed and flexed half way, fingers pre-curled) for a slim one.
 - Before closing, the hand is shifted (``shifts``: 2 cm along x_tool puts the object on the
   thumb's opposition line, the thumb sitting at the index finger's side, docs/hand-model.md)
-  and may be moved in until the object touches it (``move_in_m``, off).
+  and moved in until the object touches the palm (``move_in_m``, 3 cm at most; round 6).
 - :func:`check_hold` judges the closed hand before the person lets go (or before the lift):
   the object must be squeezed between opposed parts of the hand (the thumb and a finger or
   the palm, or the palm and ``wrap_finger_bodies`` finger bodies) with ``min_force_n`` in
@@ -125,10 +125,14 @@ class HoldConfig:
     in an earlier state; palm and two fingertips slipped 3 of 3 on blob835)."""
     min_force_n: float = 0.5
     """... and this much normal force in all."""
-    move_in_m: float = 0.0
+    move_in_m: float = 0.03
     """Before closing, move the hand in along the palm normal until the object presses on it
-    (``touch_n``), at most this far [m] (0: close where the assistance placed the hand; on
-    the dev split 2 cm held 45 of 78 against 49, 4 cm as 2 cm in an earlier state)."""
+    (``touch_n``), at most this far [m] (0: close where the assistance placed the hand).
+    Round 6, on the 52 objects of the four splits seen by then, 1 repeat, 104 trials: 0 held
+    60, 2 cm 68, **3 cm 69**, 4 cm 67 (with every table object tilted: 3 cm 76, 4 cm 76,
+    6 cm 75); a grasp that held had the object on the palm (nearest point within 1 cm of it),
+    one whose thumb missed had it 3-5 cm off. On the 13 dev objects alone, rounds 2-3, 2 cm
+    had held 45 of 78 against 49 (before the straight-line placing moves)."""
     move_in_speed_m_s: float = 0.05
     """... at about this speed [m/s] (the move's time budget)."""
     backoff_m: float = 0.04

@@ -164,8 +164,8 @@ def ir_start_pose(
     needed, so that the hand's lowest point (:data:`HAND_BELOW_TOOL_M` below sensor 2's
     height) stays :data:`TABLE_CLEARANCE_M` above the table (objects-unseen: a short object
     centred on sensor 2 would put the palm into the table); an object standing on the table
-    that the raised sensors would look over gets the tilted start of
-    :func:`cograsp.scenarios.ir_table.tilted_start_pose`. Off by default: the thesis'
+    gets the tilted start of :func:`cograsp.scenarios.ir_table.tilted_start_pose` (round 6:
+    until then only one the raised sensors would look over). Off by default: the thesis'
     experiments keep their start. bounds: the world box (lo (3,), hi (3,)) [m] of the object
     as it lies (:func:`cograsp.scenarios.ir_settle.settle_object`); the pose is then built
     for it (footprint centre, near face, height) instead of p_world_object and yaw.
@@ -202,7 +202,7 @@ def ir_start_pose(
     T[:3, 3] = s2 - R @ TOOL_S2
     if table_clearance and approach == "side":
         floor = TABLE_TOP_Z + TABLE_CLEARANCE_M + HAND_BELOW_TOOL_M
-        if p[2] <= TABLE_TOP_Z + 1e-6 and floor >= top:
+        if p[2] <= TABLE_TOP_Z + 1e-6:
             return IRStart(tilted_start_pose(p, p[1] - half_y, height, depth_m), "side")
         # x_tool is -z_world: the hand's lowest point is HAND_BELOW_TOOL_M below the tool origin.
         T[2, 3] = max(T[2, 3], floor)
@@ -431,15 +431,12 @@ def _build_rig(config: IRAutonomousConfig, rng: np.random.Generator) -> _Rig:
     p_nominal = np.array([c.base[0], c.base[1], z])
     settled = None
     if c.settle and not c.handover:
-        from cograsp.scenarios.ir_settle import face_the_object, settle_object
+        from cograsp.scenarios.ir_settle import settle_object
 
         settled = settle_object(robot, place.body_name)
     start = ir_start_pose(c.object_name, p_nominal, c.approach, centred=c.centred,
                           yaw=c.start_yaw, table_clearance=c.table_clearance,
                           bounds=None if settled is None else (settled.lo, settled.hi))
-    if settled is not None:
-        start = replace(start, T_world_tool=face_the_object(world, place.body_name,
-                                                            start.T_world_tool))
     sensors = SimProximitySensors(world, np.random.default_rng(rng.integers(2**32)))
     assist = assist_config(c.ratio, c.orientation,
                            auto_close=c.auto_close and c.assistance == "thesis",
