@@ -152,8 +152,8 @@ def test_unknown_release_is_refused_naming_the_choices():
 
 
 def test_unknown_retry_start_is_refused_naming_the_choices():
-    """HoldConfig(retry_from="home") is refused with backoff and start named."""
-    with pytest.raises(ConfigError, match="backoff.*start"):
+    """HoldConfig(retry_from="home") is refused with here, backoff and start named."""
+    with pytest.raises(ConfigError, match="here.*backoff.*start"):
         HoldConfig(retry_from="home")
 
 
@@ -161,3 +161,30 @@ def test_unknown_extent_rule_is_refused_naming_the_choices():
     """HoldConfig(extent_from="sensor1") is refused with across and any named."""
     with pytest.raises(ConfigError, match="across.*any"):
         HoldConfig(extent_from="sensor1")
+
+
+def _unseen_trial(name: str, placement: str) -> dict:  # type: ignore[type-arg]
+    """One objects-unseen trial of the holding assistance (repeat 0, the experiment's seed)."""
+    from cograsp.experiments.objects_unseen import OBJECTS_UNSEEN
+    from cograsp.experiments.registry import PlanOverrides
+    from cograsp.experiments.runner import trial_specs
+
+    specs = trial_specs(OBJECTS_UNSEEN, False, 0, None, PlanOverrides((("split", ("test",)),)))
+    spec = next(s for s in specs if s.params["object"] == name and s.params["assistance"] ==
+                "holds" and s.params["placement"] == placement and s.params["repeat"] == 0)
+    return OBJECTS_UNSEEN.run_trial(spec.params, spec.seed)  # type: ignore[no-any-return]
+
+
+def test_a_retry_closes_again_where_the_hand_is_and_holds(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """blob093 handed over: the first close finds no opposition (the thumb off the object); the
+    hand re-opens and closes again where it is (round 6) and holds. Backed off 4 cm instead
+    (rounds 2-5) it is not held."""
+    import cograsp.scenarios.ir_hold as ir_hold
+
+    here = _unseen_trial("blob093", "handover")
+    assert here["success"] and here["hold"]["attempts"] == 2, here["hold"]
+    backoff = HoldConfig(retry_from="backoff")
+    monkeypatch.setattr(ir_hold, "HoldConfig", lambda *a, **k: backoff)
+    backed = _unseen_trial("blob093", "handover")
+    assert not backed["success"]

@@ -27,8 +27,10 @@ assistance decides from what the sensors have seen during the approach instead:
   the object must be squeezed between opposed parts of the hand (the thumb and a finger or
   the palm, or the palm and ``wrap_finger_bodies`` finger bodies) with ``min_force_n`` in
   all, and the fingers must not have closed on nothing (tendon travel above
-  ``empty_travel``). A hand that will not hold re-opens, backs off (``backoff_m``) and tries
-  again with the other grasp and the next shift, at most ``max_retries`` times.
+  ``empty_travel``). A hand that will not hold re-opens and closes again where it is with
+  the other grasp and the next shift (``retry_from="here"``, round 6; rounds 2-5 backed off
+  by ``backoff_m`` and let the assistance place the hand anew), at most ``max_retries``
+  times.
 
 Which assistance runs is ``IRAutonomousConfig.assistance`` ("thesis", the default, keeps the
 literal rule and every archived result; "holds" is this module).
@@ -76,7 +78,7 @@ GRASPS: dict[str, FloatArray] = {"power": POWER_PRESHAPE, "pinch": PINCH_PRESHAP
 """Preshape (5,) of each grasp, actuator order of cograsp.robot.control.HandController."""
 RELEASES = ("open", "power", "next")
 """How a hand that will not hold re-opens (HoldConfig.release)."""
-RETRY_FROMS = ("backoff", "start")
+RETRY_FROMS = ("here", "backoff", "start")
 """Where a retry starts (HoldConfig.retry_from)."""
 EXTENT_FROMS = ("across", "any")
 """Which sensors' sightings make an object ``wide`` (HoldConfig.extent_from)."""
@@ -140,11 +142,17 @@ class HoldConfig:
     normal before the assistance places it again (the sensors read nothing nearer than l1 =
     4 cm; chosen on the dev split: 0 held 40 of 78, 4 cm 39, 6 cm 39, in the state before the
     thumb-palm opposition was accepted; 0 let the assistance drive on blind)."""
-    retry_from: str = "backoff"
-    """Where the hand goes after the re-open (RETRY_FROMS): ``backoff`` (``backoff_m`` back
-    along the palm normal) or ``start`` (back to the attempt's first pose, the sensors'
-    view of the first approach). Dev split, 78 trials: both 49 (11 trials retry; none of
-    their retries holds: see docs/holding-assistance.md)."""
+    retry_from: str = "here"
+    """Where the retry starts after the re-open (RETRY_FROMS): ``here`` (round 6: the hand
+    stays where it closed and closes again at once with the other grasp and the next shift,
+    the IR assistance not driving it), ``backoff`` (``backoff_m`` back along the palm normal,
+    then the assistance places the hand anew: rounds 2-5) or ``start`` (back to the attempt's
+    first pose). No backed-off retry held on any split: a handed-over object swings back in
+    the person's grip when the hand opens and is then beyond the sensors' 12 cm, or the
+    assistance drives the hand away from a disturbed object. Round 6, the 52 objects of the
+    four splits seen by then, 104 trials: ``backoff`` 76 (no retries at all: 77), ``here``
+    81; with the next shifts (+1.5, -3 cm along x_tool) 83, (0, 0) 79, (-2 cm) 79, the same
+    grasp again 81, one retry 81: the re-close is what converts, not a particular shift."""
     shifts: tuple[tuple[float, float], ...] = ((0.02, 0.0),)
     """Per attempt (the last repeats), shift the hand this far [m] along x_tool and z_tool
     before closing. +2 cm along x_tool puts an object centred on sensor 2 (the middle

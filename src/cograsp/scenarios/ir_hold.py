@@ -6,8 +6,9 @@ own auto-close off), an :class:`~cograsp.grasping.hold_assist.ExtentTracker` dec
 hand is placed, the hand takes the preshape of the grasp the extent asks for, is shifted onto
 the thumb's opposition line (``HoldConfig.shifts``) and closes, and
 :func:`~cograsp.grasping.hold_assist.check_hold` judges it before the person lets go; a hand
-that will not hold re-opens (the other grasp's preshape), backs off (``backoff_m``) and the
-assistance goes on (from where the hand now is: :meth:`IRArbiter.resync`), at most
+that will not hold re-opens and closes again where it is with the other grasp and the next
+shift (``HoldConfig.retry_from="here"``); with ``"backoff"`` or ``"start"`` it backs off and
+the assistance goes on (from where the hand now is: :meth:`IRArbiter.resync`); at most
 ``HoldConfig.max_retries`` times. The lift and the grasp check are the caller's, as before.
 
 The placing moves (the shift, the back-off) follow the straight line (:func:`_move_tool`,
@@ -254,34 +255,37 @@ def run_holding(robot: SimRobot, station: RobotStation, body: str, monitor: Gras
     p_start = world.tool_pose("right")[:3, 3].copy()
     p_attempt = p_start.copy()
     max_travel = 0.0
+    regrasp = False
 
     def observe_every_10(k: int) -> None:
         if (k + 1) % 10 == 0:
             monitor.observe()
 
     while attempts <= c.max_retries:
-        station.receive(OperatorCommand(world.time, frame), world.time)
-        station.tick(world.time)
-        frame += 1
-        robot.run_until(t0 + frame * dt_frame, observe_every_10)
-        out = arbiter.last_output
-        if out is not None:
-            speed = math.sqrt(sum(v * v for v in out.ir_velocity_s))
-            touching = world.hand_object_force("right", body) > c.touch_n
-            tracker.update(arbiter.sensors.last_readings, speed, dt_frame,  # type: ignore[union-attr]
-                           touching)
-        travel = float(np.linalg.norm(world.tool_pose("right")[:3, 3] - p_attempt))
-        max_travel = max(max_travel, travel)
-        if travel > MAX_ATTEMPT_TRAVEL_M:
-            # The assistance is driving the hand away from where the object was seen: stop
-            # it there (the arm holds its goal) rather than let it sweep the table.
-            robot.set_arm_target("right", robot.state().q_arm["right"])
-            return HoldOutcome(False, attempts, kind, tracker.extent, check, closed_at,
-                               max_travel, True), t0
-        if not tracker.ready:
-            if world.time - t_attempt > c.timeout_s:
-                break
-            continue
+        if not regrasp:
+            station.receive(OperatorCommand(world.time, frame), world.time)
+            station.tick(world.time)
+            frame += 1
+            robot.run_until(t0 + frame * dt_frame, observe_every_10)
+            out = arbiter.last_output
+            if out is not None:
+                speed = math.sqrt(sum(v * v for v in out.ir_velocity_s))
+                touching = world.hand_object_force("right", body) > c.touch_n
+                tracker.update(arbiter.sensors.last_readings, speed, dt_frame,  # type: ignore[union-attr]
+                               touching)
+            travel = float(np.linalg.norm(world.tool_pose("right")[:3, 3] - p_attempt))
+            max_travel = max(max_travel, travel)
+            if travel > MAX_ATTEMPT_TRAVEL_M:
+                # The assistance is driving the hand away from where the object was seen: stop
+                # it there (the arm holds its goal) rather than let it sweep the table.
+                robot.set_arm_target("right", robot.state().q_arm["right"])
+                return HoldOutcome(False, attempts, kind, tracker.extent, check, closed_at,
+                                   max_travel, True), t0
+            if not tracker.ready:
+                if world.time - t_attempt > c.timeout_s:
+                    break
+                continue
+        regrasp = False
         kind = grasp_for_extent(tracker.extent) if kind is None else other_grasp(kind)
         attempts += 1
         robot.command_hand("right", HandCommand.PRESHAPE, GRASPS[kind])
@@ -295,6 +299,11 @@ def run_holding(robot: SimRobot, station: RobotStation, body: str, monitor: Gras
             return HoldOutcome(True, attempts, kind, tracker.extent, check, closed_at,
                                max_travel), t0
         _release(robot, c, GRASPS[other_grasp(kind)])
+        if c.retry_from == "here":
+            # Close again from where the hand is, with the other grasp and the next shift, at
+            # once: the assistance's goal (before the placing moves) is not stepped from.
+            regrasp = True
+            continue
         # Back off so that the sensors see the object again (nearer than l1 = 4 cm they read
         # nothing), and let the assistance place the hand anew.
         T_now = world.tool_pose("right")
