@@ -42,6 +42,21 @@ def test_a_handed_over_object_is_held_until_the_person_lets_go() -> None:
     np.testing.assert_allclose(w.object_pose(body)[0], p0, atol=1e-9)
 
 
+def test_a_held_tall_light_object_does_not_creep_over() -> None:
+    """The person holds the 18 cm, 70 g cutter still: after 3 s with nothing touching it, under
+    half a degree of tilt and 2 mm of sag (gripped at its base it crept 21 deg)."""
+    from cograsp.sim.robot import SimRobot
+    from cograsp.sim.world import TABLE_TOP_Z
+
+    place = ObjectPlacement("cutter", 0.75, 0.0, 0.3, z=TABLE_TOP_Z + 0.1, held=True)
+    w = World(WorldConfig(objects=(place,)))
+    robot = SimRobot(w)  # the arms hold their home pose, away from the object
+    p0 = w.object_pose(place.body_name)[0]
+    robot.run(3.0)
+    assert np.rad2deg(w.object_tilt(place.body_name)) < 0.5
+    assert np.linalg.norm(w.object_pose(place.body_name)[0] - p0) < 0.002
+
+
 def test_a_free_object_is_not_held_and_release_is_a_no_op() -> None:
     """Objects on the table have no grip; releasing one changes nothing; names are checked."""
     import pytest

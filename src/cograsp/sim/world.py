@@ -283,6 +283,15 @@ class World:
         # Equality id of each held object's grip (ObjectPlacement.held).
         self._grip = {p.body_name: m.equality(p.holder_name).id
                       for p in self.config.objects if p.held}
+        for body_name, eq in self._grip.items():
+            # The person holds the object about its centre of mass (known once compiled): the
+            # weld's point there (anchor, and the same offset in the relative pose, so the
+            # object stays where it was placed). Gripped at its base, the origin, a tall light
+            # object crept over under its own weight: the 18 cm cutter 21 deg in 3 s with
+            # nothing touching it (round 6); about its COM gravity gives the grip no torque.
+            com = m.body_ipos[self._obj_body[body_name]]
+            m.eq_data[eq][0:3] = com
+            m.eq_data[eq][3:6] = com
         self.reset()
 
     # --- structure -------------------------------------------------------------------------
