@@ -4,7 +4,12 @@ import numpy as np
 import pytest
 
 from cograsp.scenarios.ir import IR_PLACEMENT, approach_rotation, ir_start_pose
-from cograsp.scenarios.ir_table import _SIDE, HAND_BELOW_TOOL_M, TABLE_CLEARANCE_M
+from cograsp.scenarios.ir_table import (
+    _SIDE,
+    HAND_BELOW_TOOL_M,
+    PLACE_CLEARANCE_M,
+    TABLE_CLEARANCE_M,
+)
 from cograsp.sim.world import TABLE_TOP_Z
 
 P_TABLE = np.array([*IR_PLACEMENT, TABLE_TOP_Z])
@@ -25,6 +30,39 @@ def _hand_extent_below_tool(world) -> float:  # type: ignore[no-untyped-def]
         pw = (corners * h + c) @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g]
         best = max(best, float(((pw - T[:3, 3]) @ T[:3, 0]).max()))
     return best
+
+
+def _hand_low_z(world) -> float:  # type: ignore[no-untyped-def]
+    """The lowest world z [m] of the right hand's colliding geoms (AABB corners)."""
+    m, d = world.model, world.data
+    corners = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)])
+    low = np.inf
+    for g in range(m.ngeom):
+        if m.geom_bodyid[g] not in world.arms["right"].hand_body_ids:
+            continue
+        if m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0:
+            continue
+        c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+        pw = (corners * h + c) @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g]
+        low = min(low, float(pw[:, 2].min()))
+    return low
+
+
+def test_hand_drop_matches_the_model_level_and_tilted():
+    """hand_drop_below_tool is how far the MuJoCo hand's geoms reach below the tool, in the
+    level side approach and on the tilted table start."""
+    from cograsp.scenarios.ir import place_robot
+    from cograsp.scenarios.ir_table import hand_drop_below_tool
+    from cograsp.sim.robot import SimRobot
+    from cograsp.sim.world import World
+
+    for T in (ir_start_pose("can", P_TABLE + np.array([0.0, 0.0, 0.1]), centred=True),
+              ir_start_pose("can", P_TABLE, centred=True, table_clearance=True)):
+        world = World()
+        place_robot(SimRobot(world), T.T_world_tool)
+        Tm = world.tool_pose("right")
+        assert Tm[2, 3] - _hand_low_z(world) == pytest.approx(
+            hand_drop_below_tool(Tm[:3, :3]), abs=2e-3)
 
 
 def test_hand_reach_below_tool_matches_the_model():
@@ -75,7 +113,8 @@ def test_handover_start_is_not_tilted():
 
 
 def test_placing_move_never_lowers_the_hand_into_the_table():
-    """A placing shift toward the table stops at the start's clearance."""
+    """A placing shift toward the table (on the tilted start) stops with the hand's lowest
+    point PLACE_CLEARANCE_M above the table."""
     from cograsp.scenarios.ir import place_robot
     from cograsp.scenarios.ir_hold import _move_tool
     from cograsp.sim.grasp_check import GraspMonitor
@@ -87,6 +126,5 @@ def test_placing_move_never_lowers_the_hand_into_the_table():
     robot = SimRobot(world)
     place_robot(robot, ir_start_pose("can", P_TABLE, centred=True, table_clearance=True)
                 .T_world_tool)
-    _move_tool(robot, np.array([0.05, 0.0, 0.0]), 0.05, GraspMonitor(robot, place.body_name))
-    low = world.tool_pose("right")[2, 3] - HAND_BELOW_TOOL_M
-    assert low >= TABLE_TOP_Z + TABLE_CLEARANCE_M - 3e-3
+    _move_tool(robot, np.array([0.15, 0.0, 0.0]), 0.05, GraspMonitor(robot, place.body_name))
+    assert _hand_low_z(world) >= TABLE_TOP_Z + PLACE_CLEARANCE_M - 1e-3

@@ -1,12 +1,13 @@
-"""Trace dev-split table trials of the holding assistance (issue 19, round 4 diagnosis).
+"""Trace development trials of the holding assistance (issue 19, round 4 diagnosis).
 
     MUJOCO_GL=egl PYTHONPATH=src python tools/hold_trace.py blob305 [blob998 ...] [--every 5]
 
-Per object (repeat 0, the experiment's seed): every ``--every``-th observation of the grasp
-monitor (each 10 physics steps), the time, the tool's travel from its start [cm], the hand's
-lowest point above the table [cm], the IR readings [cm], the object's tilt [deg] and push [cm],
-the hand-object force [N] with the touching hand bodies, and the robot-table force [N]; and
-the events (preshape, close, open, moves). The first hand-object contact is marked. Dev only.
+Per object (``--repeat``, default 0; the experiment's seed): every ``--every``-th
+observation of the grasp monitor (each 10 physics steps), the time, the tool's travel from its
+start [cm], the hand's lowest point above the table [cm], the IR readings [cm], the object's
+tilt [deg] and push [cm], the hand-object force [N] with the touching hand bodies, and the
+robot-table force [N]; and the events (preshape, close, open, moves). The first hand-object
+contact is marked. Development splits only (round 6: dev, test, holdout, holdout2).
 """
 
 from __future__ import annotations
@@ -47,10 +48,11 @@ def main() -> None:
     ap.add_argument("objects", nargs="+")
     ap.add_argument("--every", type=int, default=5)
     ap.add_argument("--placement", default="table")
+    ap.add_argument("--repeat", type=int, default=0)
     a = ap.parse_args()
     dev = PlanOverrides(values=(("split", ("dev", "test", "holdout", "holdout2")),))
     specs = {s.params["object"]: s for s in trial_specs(OBJECTS_UNSEEN, False, 0, None, dev)
-             if s.params["assistance"] == "holds" and s.params["repeat"] == 0
+             if s.params["assistance"] == "holds" and s.params["repeat"] == a.repeat
              and s.params["placement"] == a.placement}
     orig_observe = grasp_check.GraspMonitor.observe
     orig_cmd = SimRobot.command_hand

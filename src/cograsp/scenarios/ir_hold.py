@@ -36,7 +36,7 @@ from cograsp.grasping.hold_assist import (
     other_grasp,
 )
 from cograsp.robot.interface import HandCommand
-from cograsp.scenarios.ir_table import HAND_BELOW_TOOL_M, TABLE_CLEARANCE_M
+from cograsp.scenarios.ir_table import PLACE_CLEARANCE_M, hand_drop_below_tool
 from cograsp.sim.grasp_check import GraspMonitor
 from cograsp.sim.person.operator import FRAME_RATE_HZ
 from cograsp.sim.robot import SimRobot
@@ -179,14 +179,15 @@ def _move_tool(robot: SimRobot, offset_tool: FloatArray, speed_m_s: float,
     """Move the tool by ``offset_tool`` (3,) [m, tool frame], orientation kept, along the
     straight line (:func:`_chain_goal`: as far as the IK can follow it without a jump) on
     the minimum-jerk path of :meth:`SimRobot.move_arm` at about ``speed_m_s``; the move stops
-    if the tool strays more than TRAVEL_SLACK_M from the line. The
-    hand's lowest point is never lowered nearer the table than the start's clearance (a
-    shift along x_tool is cut short). False if nothing of it can be followed (nothing
-    moves), if it was cut short, or ``stop``."""
+    if the tool strays more than TRAVEL_SLACK_M from the line. The hand's lowest point
+    (:func:`~cograsp.scenarios.ir_table.hand_drop_below_tool`, at the hand's orientation) is
+    never lowered nearer the table than PLACE_CLEARANCE_M (a shift along x_tool is cut
+    short). False if nothing of it can be followed (nothing moves), if it was cut short, or
+    ``stop``."""
     T0 = robot.world.tool_pose("right")
     T = T0.copy()
     T[:3, 3] = T0[:3, 3] + T0[:3, :3] @ offset_tool
-    low = TABLE_TOP_Z + TABLE_CLEARANCE_M + HAND_BELOW_TOOL_M * abs(T0[2, 0])
+    low = TABLE_TOP_Z + PLACE_CLEARANCE_M + hand_drop_below_tool(T0[:3, :3])
     if T[2, 3] < low:
         T[2, 3] = min(T0[2, 3], low)
     dist = float(np.linalg.norm(T[:3, 3] - T0[:3, 3]))

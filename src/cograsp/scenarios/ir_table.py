@@ -15,7 +15,15 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from cograsp.robot.hand import FINGER_RADIUS, FINGER_SPREAD, PALM_HALF, THUMB_BASE
+from cograsp.robot.hand import (
+    FINGER_BASE_Z,
+    FINGER_RADIUS,
+    FINGER_SPREAD,
+    PALM_CENTER_Z,
+    PALM_HALF,
+    PHALANX_LENGTH,
+    THUMB_BASE,
+)
 from cograsp.sim.proximity import sensor_origins_tool
 
 START_DEPTH_M = 0.075
@@ -27,7 +35,9 @@ __all__ = [
     "HAND_BELOW_TOOL_M",
     "SHORT_LIFT_M",
     "SHORT_TILT_RAD",
+    "PLACE_CLEARANCE_M",
     "TABLE_CLEARANCE_M",
+    "hand_drop_below_tool",
     "tilted_start_pose",
 ]
 
@@ -39,10 +49,45 @@ HAND_BELOW_TOOL_M = max(PALM_HALF[0], max(FINGER_SPREAD) + FINGER_RADIUS,
 frame's origin: the palm's edge (PALM_HALF, 4.2 cm; the ring finger reaches 3.7 cm, the thumb
 sits at -x), robot/hand.py's geometry; tests/test_hold_start.py checks it on the MuJoCo model."""
 
+def _hand_outline_tool() -> FloatArray:
+    """(n, 3) [m, tool frame] points bounding the open hand: the palm box's corners, the
+    straight fingers' tips and bases widened by their radius, the thumb base widened by it
+    (robot/hand.py's geometry)."""
+    pts = [(sx * PALM_HALF[0], sy * PALM_HALF[1], PALM_CENTER_Z + sz * PALM_HALF[2])
+           for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+    tip_z = FINGER_BASE_Z + sum(PHALANX_LENGTH)
+    for x in FINGER_SPREAD:
+        for z in (FINGER_BASE_Z, tip_z):
+            pts += [(x + dx, dy, z) for dx in (-FINGER_RADIUS, FINGER_RADIUS)
+                    for dy in (-FINGER_RADIUS, FINGER_RADIUS)]
+    tx, ty, tz = THUMB_BASE
+    pts += [(tx + dx, ty + dy, tz) for dx in (-FINGER_RADIUS, FINGER_RADIUS)
+            for dy in (-FINGER_RADIUS, FINGER_RADIUS)]
+    return np.array(pts)
+
+
+_HAND_OUTLINE = _hand_outline_tool()
+
+
+def hand_drop_below_tool(R_world_tool: FloatArray) -> float:
+    """How far [m] the open hand's lowest point lies below the tool origin with the hand at
+    orientation R_world_tool (3, 3): HAND_BELOW_TOOL_M in the level side approach, more when
+    the hand is tilted (the tilted start's fingers and palm corner)."""
+    return float(-(_HAND_OUTLINE @ np.asarray(R_world_tool)[2]).min())
+
+
 TABLE_CLEARANCE_M = 0.01
 """With ``table_clearance`` the side approach's start keeps the hand's lowest point (the palm
 edge) this far [m] above the table (objects-unseen; design choice, not tuned: 1 cm leaves
 room for the assistance's few-mm vertical corrections)."""
+
+PLACE_CLEARANCE_M = 0.005
+"""The holding assistance's placing moves (the shift before the close) never take the hand's
+lowest point (:func:`hand_drop_below_tool`, any orientation) nearer the table than this [m].
+Round 6, on the 52 objects of the four splits seen by then, 3 repeats, 312 trials: 1 cm held
+236 (the shift on the tilted start cut short: more slips and knock-overs), **0.5 cm 245**
+(table collisions 2 of 156), 0 cm 245 (8 collisions), -0.5 cm 238 (23); rounds 4-5 took the
+drop as HAND_BELOW_TOOL_M |x_tool . z|, 1 cm too little on the tilted start (242, 16)."""
 
 SHORT_TILT_RAD = math.radians(45.0)
 """With ``table_clearance``, an object too short for the level side approach (sensor 2, raised
