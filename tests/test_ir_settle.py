@@ -88,3 +88,36 @@ def test_settled_object_gets_the_tilted_start_that_sees_it():
         dist = mujoco.mj_ray(w.model, w.data, T[:3, :3] @ TOOL_S2 + T[:3, 3],
                              T[:3, 1].copy(), groups, 0, -1, np.zeros(1, dtype=np.int32))
         assert IR_RANGE_MIN_M < dist < IR_RANGE_MAX_M, tilt
+
+
+def test_aim_at_silhouette_puts_sensor_2_its_depth_from_the_surface():
+    """After aim_at_silhouette, sensor 2's ray meets the object START_DEPTH_M away: the can
+    tipped 60 deg on the table (tilted start) and a blob held in the air (level start)."""
+    import mujoco
+
+    from cograsp.grasping.eval_set import import_eval_object
+    from cograsp.scenarios.ir import START_DEPTH_M
+    from cograsp.scenarios.ir_settle import aim_at_silhouette, object_world_bounds
+    from cograsp.sim.world import GEOM_GROUPS, ObjectPlacement, World, WorldConfig
+
+    def ray_to_object(w, T):  # type: ignore[no-untyped-def]
+        groups = np.zeros(6, dtype=np.uint8)
+        groups[GEOM_GROUPS["object"]] = 1
+        return mujoco.mj_ray(w.model, w.data, T[:3, :3] @ TOOL_S2 + T[:3, 3],
+                             T[:3, 1].copy(), groups, 0, -1, np.zeros(1, dtype=np.int32))
+
+    w = _tipped_world(60.0)
+    lo, hi = object_world_bounds(w.model, w.data, w.model.body("obj_can").id)
+    T0 = ir_start_pose("can", P_TABLE, centred=True, table_clearance=True,
+                       bounds=(lo, hi)).T_world_tool
+    T = aim_at_silhouette(w, "obj_can", T0)
+    assert ray_to_object(w, T) == pytest.approx(START_DEPTH_M, abs=1e-6)
+    np.testing.assert_allclose(T[:3, :3], T0[:3, :3])  # the orientation is kept
+
+    name = import_eval_object("blob882").name
+    p = P_TABLE + np.array([0.0, 0.0, 0.1])
+    place = ObjectPlacement(name, p[0], p[1], z=p[2], held=True)
+    w = World(WorldConfig(objects=(place,)))
+    T0 = ir_start_pose(name, p, centred=True, table_clearance=True).T_world_tool
+    T = aim_at_silhouette(w, place.body_name, T0)
+    assert ray_to_object(w, T) == pytest.approx(START_DEPTH_M, abs=1e-6)

@@ -276,7 +276,9 @@ class IRAutonomousConfig:
     the extent seen, power or pinch, check the hold and retry: :mod:`cograsp.scenarios.ir_hold`);
     table_clearance: see :func:`ir_start_pose` (objects-unseen); settle: an object on the
     table is first left to come to rest, the start is built for it as it lies and "knocked
-    over" is judged from that tilt (:mod:`cograsp.scenarios.ir_settle`; objects-unseen).
+    over" is judged from that tilt, and the start, on the table or handed over, is aimed at
+    the middle of the object's silhouette (:mod:`cograsp.scenarios.ir_settle`;
+    objects-unseen).
     """
 
     object_name: str = "can"
@@ -437,6 +439,11 @@ def _build_rig(config: IRAutonomousConfig, rng: np.random.Generator) -> _Rig:
     start = ir_start_pose(c.object_name, p_nominal, c.approach, centred=c.centred,
                           yaw=c.start_yaw, table_clearance=c.table_clearance,
                           bounds=None if settled is None else (settled.lo, settled.hi))
+    if c.settle:
+        from cograsp.scenarios.ir_settle import aim_at_silhouette
+
+        start = replace(start, T_world_tool=aim_at_silhouette(world, place.body_name,
+                                                              start.T_world_tool))
     sensors = SimProximitySensors(world, np.random.default_rng(rng.integers(2**32)))
     assist = assist_config(c.ratio, c.orientation,
                            auto_close=c.auto_close and c.assistance == "thesis",
