@@ -160,7 +160,7 @@ def aim_at_silhouette(world: World, body: str, T_world_tool: FloatArray,
             uv.append((a, c))
     if not hits:
         return T_world_tool
-    ab = np.array(uv)
+    ab: FloatArray = np.array(uv, dtype=float)
     k = int(np.argmin(np.linalg.norm(ab - ab.mean(axis=0), axis=1)))
     T = T_world_tool.copy()
     T[:3, 3] = hits[k] - ray * depth_m - s2_off
