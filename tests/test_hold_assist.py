@@ -164,12 +164,13 @@ def test_unknown_extent_rule_is_refused_naming_the_choices():
 
 
 def _unseen_trial(name: str, placement: str) -> dict:  # type: ignore[type-arg]
-    """One objects-unseen trial of the holding assistance (repeat 0, the experiment's seed)."""
+    """One objects-unseen trial of the holding assistance on a dev object (repeat 0, the
+    experiment's seed)."""
     from cograsp.experiments.objects_unseen import OBJECTS_UNSEEN
     from cograsp.experiments.registry import PlanOverrides
     from cograsp.experiments.runner import trial_specs
 
-    specs = trial_specs(OBJECTS_UNSEEN, False, 0, None, PlanOverrides((("split", ("test",)),)))
+    specs = trial_specs(OBJECTS_UNSEEN, False, 0, None, PlanOverrides((("split", ("dev",)),)))
     spec = next(s for s in specs if s.params["object"] == name and s.params["assistance"] ==
                 "holds" and s.params["placement"] == placement and s.params["repeat"] == 0)
     return OBJECTS_UNSEEN.run_trial(spec.params, spec.seed)  # type: ignore[no-any-return]
@@ -177,14 +178,14 @@ def _unseen_trial(name: str, placement: str) -> dict:  # type: ignore[type-arg]
 
 def test_a_retry_closes_again_where_the_hand_is_and_holds(
         monkeypatch: pytest.MonkeyPatch) -> None:
-    """blob093 handed over: the first close finds no opposition (the thumb off the object); the
-    hand re-opens and closes again where it is (round 6) and holds. Backed off 4 cm instead
-    (rounds 2-5) it is not held."""
+    """blob835 (a 15 x 12 x 3 cm plate, dev) handed over: the first close finds no opposition
+    (the thumb off it); the hand re-opens and closes again where it is (round 6) and holds.
+    Backed off 4 cm instead (rounds 2-5) it is not held."""
     import cograsp.scenarios.ir_hold as ir_hold
 
-    here = _unseen_trial("blob093", "handover")
+    here = _unseen_trial("blob835", "handover")
     assert here["success"] and here["hold"]["attempts"] == 2, here["hold"]
     backoff = HoldConfig(retry_from="backoff")
     monkeypatch.setattr(ir_hold, "HoldConfig", lambda *a, **k: backoff)
-    backed = _unseen_trial("blob093", "handover")
+    backed = _unseen_trial("blob835", "handover")
     assert not backed["success"]
