@@ -14,12 +14,13 @@ def test_plan_pairs_both_assistances_per_trial():
     assert len(plan) == 2 * len(keys)
 
 
-def test_plan_uses_the_test_split_by_default():
-    """The default plan runs test objects only, none of the development set."""
+def test_plan_uses_the_holdout3_split_by_default():
+    """The default plan runs holdout3's 26 objects, none of the four splits round 6 tuned on."""
     from cograsp.grasping.eval_set import eval_objects
 
-    dev = {o.name for o in eval_objects("dev")}
-    assert not dev & {t["object"] for t in _plan(quick=False)}
+    tuned = {o.name for s in ("dev", "test", "holdout", "holdout2") for o in eval_objects(s)}
+    planned = {t["object"] for t in _plan(quick=False)}
+    assert len(planned) == 26 and not tuned & planned
 
 
 def test_sweep_refuses_an_unknown_split():

@@ -403,7 +403,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--set", action="append", metavar="KEY=V1,V2,...",
                    help="sweep a plan key beyond the thesis (table-3.4: r=0,0.25,0.5,1,inf; "
                         "subject=subject1,subject3; kind=grasp; objects, table-3.5, fig-3.15, "
-                        "fig-3.18: assistance=holds; objects-unseen: split=dev,holdout,holdout2)")
+                        "fig-3.18: assistance=holds; objects-unseen: split=dev,holdout3)")
     r.add_argument("--object", action="append", metavar="NAME|FILE",
                    help="objects instead of the thesis' (objects): a catalog name or an "
                         "OBJ/STL/GLB/PLY mesh or MJCF/URDF file, imported in every worker; "

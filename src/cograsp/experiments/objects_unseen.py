@@ -1,17 +1,17 @@
 """Experiment ``objects-unseen``: the holding assistance and the literal rule on unseen objects.
 
-Issue 19: per object of the evaluation set's ``test`` split (:mod:`cograsp.grasping.eval_set`),
-handed over (a person holds it still in front of the hand, thesis 3.4.4, Fig. A.3) and standing
-on the table, the autonomous IR trial of :func:`cograsp.scenarios.ir.run_ir_autonomous` runs
-with the thesis' literal auto-close (3.4.2, ``assistance="thesis"``, ``close_needs_edges=False``)
-and with the holding assistance (``assistance="holds"``, :mod:`cograsp.grasping.hold_assist`) on
-the same seeds (paired by object, placement and repeat). Reported: success, failure reason and
-time to grasp (the last close's start). Target (issue): >= 70 % of test-set trials held.
-The development split is what the assistance was tuned on: ``--set split=dev``; the
-``holdout`` split (``--set split=holdout``, drawn in round 3 before its tuning) and the
-``holdout2`` split (``--set split=holdout2``, drawn in round 4 before its tuning) and the
-``holdout3`` split (``--set split=holdout3``, 26 objects, drawn in round 6 before its tuning)
-are each run once with the settings frozen.
+Issue 19: per object of one split of the evaluation set (:mod:`cograsp.grasping.eval_set`;
+by default ``holdout3``, :data:`DEFAULT_SPLIT`), handed over (a person holds it still in front
+of the hand, thesis 3.4.4, Fig. A.3) and standing on the table, the autonomous IR trial of
+:func:`cograsp.scenarios.ir.run_ir_autonomous` runs with the thesis' literal auto-close
+(3.4.2, ``assistance="thesis"``, ``close_needs_edges=False``) and with the holding assistance
+(``assistance="holds"``, :mod:`cograsp.grasping.hold_assist`) on the same seeds (paired by
+object, placement and repeat). Reported: success, failure reason and time to grasp (the last
+close's start). Target (issue): >= 70 % of test-set trials held. ``--set split=S`` runs another
+split: ``dev`` (tuned on in every round), ``test`` (the test split of rounds 1-3), ``holdout``
+and ``holdout2`` (drawn in rounds 3 and 4 before their tuning and run once each); round 6
+tuned on all four, and ``holdout3`` (26 objects, drawn before round 6's tuning) is run once
+with the settings frozen.
 """
 
 from __future__ import annotations
@@ -27,11 +27,15 @@ TRIALS = 3
 """Repeats per object, placement and assistance (full run)."""
 QUICK_OBJECTS = 2
 """Objects of the quick plan (a smoke run)."""
+DEFAULT_SPLIT = "holdout3"
+"""The split the plan runs without ``--set split``: round 6's, drawn before its tuning and not
+tuned on (the four earlier splits, all seen by then, are round 6's development pool; rounds 1-5
+ran ``test`` by default)."""
 ASSISTANCES = ("thesis", "holds")
 PLACEMENTS = ("handover", "table")
 
 
-def _plan(quick: bool, split: str = "test") -> list[dict[str, Any]]:
+def _plan(quick: bool, split: str = DEFAULT_SPLIT) -> list[dict[str, Any]]:
     from cograsp.grasping.eval_set import eval_objects
 
     names = [o.name for o in eval_objects(split)]  # type: ignore[arg-type]
@@ -49,7 +53,7 @@ def _sweep(quick: bool, overrides: Any) -> list[dict[str, Any]]:
     from cograsp.errors import ConfigError
     from cograsp.grasping.eval_set import SPLITS
 
-    splits = overrides.get("split") or ("test",)
+    splits = overrides.get("split") or (DEFAULT_SPLIT,)
     for s in splits:
         if s not in SPLITS:
             raise ConfigError(f"objects-unseen: split must be one of {', '.join(SPLITS)}, "
