@@ -104,13 +104,23 @@ def _figure(doc: dict[str, Any], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from cograsp.experiments.stats import wilson_interval
+
     m = doc["measured"]["by_condition"]
     keys = [k for k in m if "/" in k]
-    fig, ax = plt.subplots(figsize=(6, 3))
-    ax.bar(keys, [m[k]["held"] / max(1, m[k]["trials"]) for k in keys])
-    ax.axhline(0.7, color="k", ls="--", lw=0.8)
-    ax.set_ylabel("fraction held")
+    rates = [m[k]["held"] / max(1, m[k]["trials"]) for k in keys]
+    ci = [wilson_interval(m[k]["held"], m[k]["trials"]) for k in keys]
+    err = [[r - c.low for r, c in zip(rates, ci, strict=True)],
+           [c.high - r for r, c in zip(rates, ci, strict=True)]]
+    splits = sorted({t["params"]["split"] for t in doc.get("trials", [])})
+    objects = {t["params"]["object"] for t in doc.get("trials", [])}
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    ax.bar(keys, rates, yerr=err, capsize=4)
+    ax.axhline(0.7, color="k", ls="--", lw=0.8, label="target 70 %")
+    ax.set_ylabel("fraction held (Wilson 95 %)")
     ax.set_ylim(0, 1)
+    ax.set_title(f"split {', '.join(splits)}: {len(objects)} objects", fontsize=10)
+    ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
