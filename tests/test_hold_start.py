@@ -5,9 +5,9 @@ import pytest
 
 from cograsp.scenarios.ir import IR_PLACEMENT, approach_rotation, ir_start_pose
 from cograsp.scenarios.ir_table import (
-    _SIDE,
     HAND_BELOW_TOOL_M,
     PLACE_CLEARANCE_M,
+    SIDE_ROTATION,
     TABLE_CLEARANCE_M,
 )
 from cograsp.sim.world import TABLE_TOP_Z
@@ -74,7 +74,7 @@ def test_hand_reach_below_tool_matches_the_model():
 
 def test_table_module_side_rotation_is_the_side_approach():
     """ir_table's level side rotation is the side approach's."""
-    assert np.allclose(_SIDE, approach_rotation("side"))
+    assert np.allclose(SIDE_ROTATION, approach_rotation("side"))
 
 
 def test_clearance_raises_the_start_over_a_mid_height_object():

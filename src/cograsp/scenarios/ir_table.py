@@ -36,6 +36,7 @@ __all__ = [
     "SHORT_LIFT_M",
     "SHORT_TILT_RAD",
     "PLACE_CLEARANCE_M",
+    "SIDE_ROTATION",
     "TABLE_CLEARANCE_M",
     "hand_drop_below_tool",
     "tilted_start_pose",
@@ -101,8 +102,9 @@ SHORT_LIFT_M = 0.03
 from START_DEPTH_M (chosen on the dev split as above, 45 deg, 3 trials of each of the 5
 objects: 1 cm held 5/15, 2 cm 4/15, 3 cm 7/15, 4 cm 3/15, 5 cm 1/15)."""
 
-_SIDE = np.column_stack([(0.0, 0.0, -1.0), (0.0, 1.0, 0.0), (1.0, 0.0, 0.0)])
-"""R_world_tool of the level side approach (cograsp.scenarios.ir.approach_rotation("side"))."""
+SIDE_ROTATION = np.column_stack([(0.0, 0.0, -1.0), (0.0, 1.0, 0.0), (1.0, 0.0, 0.0)])
+"""R_world_tool of the level side approach (cograsp.scenarios.ir.approach_rotation("side"); a
+test checks they agree)."""
 _TOOL_S2 = sensor_origins_tool()[1]
 
 
@@ -113,7 +115,7 @@ def tilted_start_pose(p: FloatArray, face_y: float, height: float,
     [m]: sensor 2 ``depth_m`` back along its ray from the middle of the face (as
     ``centred``), raised by SHORT_LIFT_M."""
     c, s = math.cos(SHORT_TILT_RAD), math.sin(SHORT_TILT_RAD)
-    R = np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]]) @ _SIDE
+    R = np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]]) @ SIDE_ROTATION
     s2 = np.array([p[0], face_y, p[2] + height / 2]) - R[:, 1] * depth_m
     T = np.eye(4)
     T[:3, :3] = R

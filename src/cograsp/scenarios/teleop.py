@@ -59,15 +59,7 @@ from cograsp.errors import ConfigError
 from cograsp.grasping.catalog import get_object
 from cograsp.grasping.grasp_db import plan_grasp
 from cograsp.operator.recording import RecordingWriter
-from cograsp.robot.hand import (
-    FINGER_BASE_Z,
-    FINGER_RADIUS,
-    FINGER_SPREAD,
-    PALM_CENTER_Z,
-    PALM_HALF,
-    PHALANX_LENGTH,
-    THUMB_BASE,
-)
+from cograsp.robot.hand import FINGER_SPREAD, THUMB_BASE
 from cograsp.robot.interface import HandCommand
 from cograsp.robot.kinematics import fk_tool_world
 from cograsp.robot.limits import arm_limits
@@ -84,6 +76,7 @@ from cograsp.scenarios.common import (
     jittered_placement,
     shoulder_position,
 )
+from cograsp.scenarios.ir_table import SIDE_ROTATION, hand_drop_below_tool
 from cograsp.sim.grasp_check import GraspMonitor, GraspResult, close_and_lift
 from cograsp.sim.person.source import SimulatedOperatorSource
 from cograsp.sim.person.subjects import Subject
@@ -182,12 +175,12 @@ Res.), here the table under the tilted fingers. Design choice within 1-2 cm."""
 
 def _side_hand_drop() -> float:
     """How far [m] the lowest point of the preshaped hand lies below the tool point in a side
-    grasp (x_tool down, the hand pitched HAND_PITCH_DEG down): the lower palm corner or the
-    ring finger's tip, fingers taken straight (an upper bound for the preshape)."""
-    th = np.deg2rad(HAND_PITCH_DEG)
-    palm = (PALM_HALF[0], PALM_CENTER_Z + PALM_HALF[2])
-    ring_tip = (FINGER_SPREAD[2] + FINGER_RADIUS, FINGER_BASE_Z + sum(PHALANX_LENGTH))
-    return max(x * np.cos(th) + z * np.sin(th) for x, z in (palm, ring_tip))
+    grasp (x_tool down, the forearm and hand pitched HAND_PITCH_DEG down about the palm
+    normal): the lower palm corner or the ring finger's tip, fingers taken straight (an upper
+    bound for the preshape; :func:`~cograsp.scenarios.ir_table.hand_drop_below_tool`)."""
+    c, s = np.cos(np.deg2rad(HAND_PITCH_DEG)), np.sin(np.deg2rad(HAND_PITCH_DEG))
+    pitch = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])  # about y_tool
+    return hand_drop_below_tool(SIDE_ROTATION @ pitch)
 
 
 @dataclass(frozen=True)
