@@ -15,37 +15,26 @@ from cograsp.sim.world import TABLE_TOP_Z
 P_TABLE = np.array([*IR_PLACEMENT, TABLE_TOP_Z])
 
 
+def _hand_corners(world) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """(n, 3) [m, world] corners of the AABBs of the right hand's colliding geoms."""
+    m, d = world.model, world.data
+    corners = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)])
+    pts = [(corners * m.geom_aabb[g, 3:] + m.geom_aabb[g, :3]) @ d.geom_xmat[g].reshape(3, 3).T
+           + d.geom_xpos[g] for g in range(m.ngeom)
+           if m.geom_bodyid[g] in world.arms["right"].hand_body_ids
+           and (m.geom_contype[g] != 0 or m.geom_conaffinity[g] != 0)]
+    return np.vstack(pts)
+
+
 def _hand_extent_below_tool(world) -> float:  # type: ignore[no-untyped-def]
     """The largest +x_tool reach [m] of the right hand's colliding geoms (AABB corners)."""
     T = world.tool_pose("right")
-    m, d = world.model, world.data
-    best = -1.0
-    corners = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)])
-    for g in range(m.ngeom):
-        if m.geom_bodyid[g] not in world.arms["right"].hand_body_ids:
-            continue
-        if m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0:
-            continue
-        c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
-        pw = (corners * h + c) @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g]
-        best = max(best, float(((pw - T[:3, 3]) @ T[:3, 0]).max()))
-    return best
+    return float(((_hand_corners(world) - T[:3, 3]) @ T[:3, 0]).max())
 
 
 def _hand_low_z(world) -> float:  # type: ignore[no-untyped-def]
     """The lowest world z [m] of the right hand's colliding geoms (AABB corners)."""
-    m, d = world.model, world.data
-    corners = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)])
-    low = np.inf
-    for g in range(m.ngeom):
-        if m.geom_bodyid[g] not in world.arms["right"].hand_body_ids:
-            continue
-        if m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0:
-            continue
-        c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
-        pw = (corners * h + c) @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g]
-        low = min(low, float(pw[:, 2].min()))
-    return low
+    return float(_hand_corners(world)[:, 2].min())
 
 
 def test_hand_drop_matches_the_model_level_and_tilted():
