@@ -213,16 +213,16 @@ def test_recognition_database_accepts_a_known_mesh(tmp_path: Path) -> None:
     assert model.seen_extent.max() == pytest.approx(np.hypot(0.05, 0.08), abs=0.03)
 
 
-def test_eval_set_files_match_their_hashes_and_split_in_five() -> None:
-    """Every evaluation object's file matches its sha256; the five splits are disjoint: 13 objects
-    each, holdout3 26."""
+def test_eval_set_files_match_their_hashes_and_split_in_six() -> None:
+    """Every evaluation object's file matches its sha256; the six splits are disjoint: 13 objects
+    each, holdout3 and holdout4 26."""
     objects = eval_objects()
     for o in objects:
         assert hashlib.sha256(o.path.read_bytes()).hexdigest() == o.sha256, o.name
-    names = ("dev", "test", "holdout", "holdout2", "holdout3")
+    names = ("dev", "test", "holdout", "holdout2", "holdout3", "holdout4")
     splits = [{o.name for o in eval_objects(s)} for s in names]  # type: ignore[arg-type]
     assert len(set().union(*splits)) == sum(map(len, splits)) == len(objects)
-    assert [len(s) for s in splits] == [13, 13, 13, 13, 26]
+    assert [len(s) for s in splits] == [13, 13, 13, 13, 26, 26]
 
 
 def test_an_eval_object_imports_and_fits_the_hand() -> None:

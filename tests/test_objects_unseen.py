@@ -26,7 +26,7 @@ def test_plan_uses_the_holdout3_split_by_default():
 def test_sweep_refuses_an_unknown_split():
     """--set split=train is refused with the valid splits named."""
     exp = EXPERIMENTS.get("objects-unseen")
-    with pytest.raises(ConfigError, match="dev, test, holdout, holdout2, holdout3, all"):
+    with pytest.raises(ConfigError, match="dev, test, holdout, holdout2, holdout3, holdout4, all"):
         exp.sweep(False, PlanOverrides((("split", ("train",)),)))  # type: ignore[misc]
 
 

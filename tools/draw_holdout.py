@@ -6,7 +6,8 @@ of ``numpy.random.default_rng(19).permutation(1000)``, keeping those whose URDF 
 scale 0.015 and mass 0.1 kg and that import within the size limits (cograsp.grasping.meshes:
 MIN_EXTENT_M..MAX_EXTENT_M). The first 20 kept are the dev and test objects, the next 13 the
 ``holdout`` split (round 3); ``--split holdout2`` continues after those 33 until 13 more are
-kept (round 4), ``--split holdout3`` after those 46 until 26 more (round 6). It prints the ids,
+kept (round 4), ``--split holdout3`` after those 46 until 26 more (round 6), ``--split
+holdout4`` after those 72 until 26 more (drawn after round 6's freeze). It prints the ids,
 the skipped ones with why, and the manifest entries; ``--copy`` copies the .obj files beside
 the others.
 
@@ -32,9 +33,9 @@ from cograsp.grasping.meshes import import_object
 SEED = 19  # docs/objects.md: the draw's seed
 POOL = 1000  # pybullet_data/random_urdfs holds ids 000..999
 # kept before each split is drawn: dev + test pybullet objects (20), then holdout's 13 too
-ALREADY_KEPT = {"holdout": 20, "holdout2": 33, "holdout3": 46}
+ALREADY_KEPT = {"holdout": 20, "holdout2": 33, "holdout3": 46, "holdout4": 72}
 # as many as each of dev and test; holdout3 (round 6) twice that, for a narrower interval
-HOLDOUT_N = {"holdout": 13, "holdout2": 13, "holdout3": 26}
+HOLDOUT_N = {"holdout": 13, "holdout2": 13, "holdout3": 26, "holdout4": 26}
 SCALE = 0.015  # the URDFs' mesh scale
 MASS_KG = 0.1  # the URDFs' mass
 SOURCE = "pybullet 3.2.7 (PyPI wheel): pybullet_data/random_urdfs/{i}/{i}.obj"

@@ -7,7 +7,7 @@ tuning).
 
 Prints one line per trial (held, failure reason, attempts, grasp, the last check) and the held
 counts by placement. Round 6 tunes on the four splits seen by then (``--splits``, default dev);
-``holdout3`` is refused: it is for the round's result only.
+``holdout3`` and ``holdout4`` are refused: they are for results only.
 """
 
 from __future__ import annotations
@@ -70,8 +70,8 @@ def main() -> None:
     a = ap.parse_args()
     _set_consts(a.const, a.hold)
     splits = tuple(a.splits.split(","))
-    if "holdout3" in splits or "all" in splits:
-        raise SystemExit("hold_dev: holdout3 is round 6's evaluation split, not for tuning")
+    if {"holdout3", "holdout4", "all"} & set(splits):
+        raise SystemExit("hold_dev: holdout3 and holdout4 are evaluation splits, not for tuning")
     dev = PlanOverrides(values=(("split", splits),))
     specs = trial_specs(OBJECTS_UNSEEN, False, 0, None, dev)
     objs = None if a.objects is None else set(a.objects.split(","))

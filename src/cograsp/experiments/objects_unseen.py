@@ -11,7 +11,7 @@ close's start). Target (issue): >= 70 % of test-set trials held. ``--set split=S
 split: ``dev`` (tuned on in every round), ``test`` (the test split of rounds 1-3), ``holdout``
 and ``holdout2`` (drawn in rounds 3 and 4 before their tuning and run once each); round 6
 tuned on all four, and ``holdout3`` (26 objects, drawn before round 6's tuning) is run once
-with the settings frozen.
+with the settings frozen; ``holdout4`` (26 more, drawn after the freeze) once more with them.
 """
 
 from __future__ import annotations
@@ -48,8 +48,8 @@ def _plan(quick: bool, split: str = DEFAULT_SPLIT) -> list[dict[str, Any]]:
 
 
 def _sweep(quick: bool, overrides: Any) -> list[dict[str, Any]]:
-    """``--set split=dev`` (or test, holdout, holdout2, holdout3, all): the plan on another split
-    of the evaluation set."""
+    """``--set split=dev`` (or test, holdout, holdout2, holdout3, holdout4, all): the plan on
+    another split of the evaluation set."""
     from cograsp.errors import ConfigError
     from cograsp.grasping.eval_set import SPLITS
 

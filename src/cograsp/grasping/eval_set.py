@@ -6,7 +6,8 @@ may be looked at while developing, ``test`` objects only for reported results, `
 objects (13 more, drawn by the same rule in round 3 of the holding work, before its tuning;
 tools/draw_holdout.py) are run once with the settings frozen, and so are the ``holdout2``
 objects (13 more, drawn by the same rule continued in round 4, before its tuning) and the
-``holdout3`` objects (26 more, drawn in round 6 before its tuning). The list
+``holdout3`` objects (26 more, drawn in round 6 before its tuning), and the ``holdout4``
+objects (26 more, drawn once round 6's settings were frozen, a second clean evaluation). The list
 and the splits were drawn with fixed seeds before any tuning (docs/objects.md) and are not
 changed to suit a result.
 """
@@ -26,8 +27,8 @@ from cograsp.grasping.meshes import ObjectImport, import_object
 __all__ = ["EVAL_SET_DIR", "SPLITS", "EvalObject", "eval_objects", "import_eval_object"]
 
 EVAL_SET_DIR = Path(__file__).with_name("eval_objects")
-SPLITS = ("dev", "test", "holdout", "holdout2", "holdout3", "all")
-Split = Literal["dev", "test", "holdout", "holdout2", "holdout3", "all"]
+SPLITS = ("dev", "test", "holdout", "holdout2", "holdout3", "holdout4", "all")
+Split = Literal["dev", "test", "holdout", "holdout2", "holdout3", "holdout4", "all"]
 
 
 @dataclass(frozen=True)
@@ -55,7 +56,7 @@ class EvalObject:
 
 def eval_objects(split: Split = "all") -> tuple[EvalObject, ...]:
     """The set's objects of one split (``dev``, ``test``, ``holdout``, ``holdout2``,
-    ``holdout3`` or ``all``), in manifest order."""
+    ``holdout3``, ``holdout4`` or ``all``), in manifest order."""
     if split not in SPLITS:
         raise UnknownName("split", split, SPLITS)
     manifest = json.loads((EVAL_SET_DIR / "manifest.json").read_text())
